@@ -1,0 +1,23 @@
+# aobake_core: the parts an engine can embed (no Embree): sampling, T_clip, gutter, grids, compositing.
+add_library(aobake_core STATIC
+  tclip.cpp
+  gutter.cpp
+  progress.cpp
+  memory_budget.cpp
+)
+target_include_directories(aobake_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(aobake_core PUBLIC TBB::tbb glm::glm)
+
+# aobake_bake: ray casting on Embree (map bake, grid bake, reference).
+add_library(aobake_bake STATIC
+  ray_scene.cpp
+  texel_raster.cpp
+  ao_bake.cpp
+)
+target_link_libraries(aobake_bake PUBLIC aobake_core embree TBB::tbb)
+
+# aobake_pipeline: whole jobs from files to files (what the command line calls).
+add_library(aobake_pipeline STATIC
+  block_bake.cpp
+)
+target_link_libraries(aobake_pipeline PUBLIC aobake_bake aobake_formats)

@@ -1,0 +1,67 @@
+// The AO estimate of a block's texels (DESIGN.md 3.2): cosine-weighted low-discrepancy rays from each
+// texel's sample points, V = 1 - (fraction of rays that hit geometry within the ray distance D).
+//
+// Error: for N rays with hit fraction p, the binomial standard error sqrt(p(1-p)/N) bounds the per-texel
+// error (Sobol sampling does better). So that a texel whose first rays all missed (or all hit) is not
+// reported as exact, p is estimated with the Agresti-Coull adjustment (h + 2)/(N + 4); the reported
+// error and the adaptive stopping rule both use sqrt(p~(1-p~)/N).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "bake/progress.h"
+#include "bake/ray_scene.h"
+#include "bake/sampler.h"
+#include "bake/texel_raster.h"
+
+namespace aobake {
+
+struct AoBakeOptions {
+  int samples = 256;           // rays per texel with a fixed count (ignored when targetError > 0)
+  double targetError = 0.0;    // > 0: sample in batches until the estimated standard error <= this
+  int maxSamples = 16384;      // cap per texel for targetError; texels reaching it are counted
+  int batch = 64;              // rays per batch for targetError (also the minimum count)
+  float distance = 1.0f;       // ray distance D in metres; INFINITY = unbounded
+  uint64_t seed = 0;           // user seed; per-texel seeds are hashed from (texel, seed)
+  double insideThreshold = 0.5;  // texels whose rays hit back faces more often than this are "inside"
+};
+
+struct AoBakeResult {
+  std::vector<float> visibility;   // W*H: V = 1 - AO for covered texels, 1 elsewhere
+  std::vector<float> stdError;     // W*H: estimated standard error (0 where not covered)
+  std::vector<uint32_t> rays;      // W*H: rays cast per texel
+  std::vector<uint8_t> inside;     // W*H: 1 where most rays hit back faces (inside geometry)
+  uint64_t raysCast = 0;
+  double seconds = 0;
+  double rmsError = 0, maxError = 0;  // over covered texels, of the estimated standard error
+  size_t cappedTexels = 0;         // targetError: texels that reached maxSamples above the target
+  size_t insideTexels = 0;
+};
+
+// The standard-error estimate used everywhere (see the file comment).
+inline double aoStandardError(uint64_t hits, uint64_t n) {
+  if (n == 0) return 0.5;
+  double p = (double(hits) + 2.0) / (double(n) + 4.0);
+  return std::sqrt(p * (1.0 - p) / double(n));
+}
+
+// Ray direction for sample i of a texel sample point (shared with the benchmark's raw loop so both
+// cast the same rays): cosine-weighted about n, reflected above the geometric plane if below it.
+inline glm::vec3 aoRayDirection(const TexelSample& s, uint32_t i, uint32_t seed) {
+  glm::vec3 t, b;
+  orthonormalBasis(s.n, t, b);
+  glm::vec3 l = cosineHemisphere(sobol2D(i, seed));
+  glm::vec3 d = t * l.x + b * l.y + s.n * l.z;
+  float dn = glm::dot(d, s.ng);
+  if (dn <= 0.0f) d -= (2.0f * dn) * s.ng;  // discard nothing: reflect into the upper half-space
+  return glm::normalize(d);
+}
+
+inline uint32_t aoTexelSeed(size_t texel, uint64_t userSeed) { return seedFor(texel, userSeed, 1); }
+
+AoBakeResult bakeAo(const BlockScene& scene, const TexelMap& texels, const AoBakeOptions& opt,
+                    const ProgressFn& progress = {});
+
+}  // namespace aobake

@@ -1,0 +1,293 @@
+// A block's bake from file to outputs: see block_bake.h.
+#include "bake/block_bake.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+
+#include "bake/ao_bake.h"
+#include "bake/errors.h"
+#include "bake/gutter.h"
+#include "bake/memory_budget.h"
+#include "bake/ray_scene.h"
+#include "bake/texel_raster.h"
+#include "formats/bake_report.h"
+#include "formats/exr_io.h"
+#include "formats/file_util.h"
+#include "formats/gltf_reader.h"
+#include "formats/png_io.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace aobake {
+
+std::string blockName(const fs::path& input) { return pathString(input.stem()); }
+
+json bakeParameters(const BakeOptions& o) {
+  json p;
+  p["resolution"] = o.resolution;
+  if (o.targetError > 0) {
+    p["targetError"] = o.targetError;
+    p["maxSamples"] = o.maxSamples;
+  } else {
+    p["samples"] = o.samples;
+  }
+  p["distance"] = distanceToJson(o.distance);
+  p["gutter"] = o.gutter < 0 ? defaultGutter(o.resolution) : o.gutter;
+  p["supersample"] = o.supersample;
+  p["uvSet"] = o.uvSet;
+  p["ignoreBackfaces"] = o.ignoreBackfaces;
+  p["errorMap"] = o.errorMap;
+  p["seed"] = o.seed;
+  p["aobakeVersion"] = AOBAKE_VERSION;
+  return p;
+}
+
+size_t estimateBakeBytes(size_t triangles, size_t vertices, const BakeOptions& o) {
+  size_t texels = size_t(o.resolution) * size_t(o.resolution);
+  size_t k2 = size_t(o.supersample) * size_t(o.supersample);
+  size_t raster = texels * (1 + 4 + 12 + 12) + texels * k2 * sizeof(TexelSample);
+  size_t ao = texels * (4 + 4 + 4 + 1 + 1 + 4);  // visibility, error, rays, inside, capped, covered list
+  size_t gutter = texels * (4 + 8 + 4 + 4 + 1);   // sources and the distance transform's planes
+  size_t exr = texels * 4 * 4 * 2;                // the largest image (RGBA float) and its plane copies
+  size_t scene = triangles * 120 + vertices * 40;  // Embree BVH and our per-triangle arrays
+  return raster + ao + gutter + exr + scene;
+}
+
+namespace {
+
+void validate(const BakeOptions& o) {
+  if (o.resolution < 1 || o.resolution > 16384)
+    throw InputError("--resolution " + std::to_string(o.resolution) + " is outside 1..16384");
+  if (o.samples < 1 || o.samples > (1 << 24)) throw InputError("--samples " + std::to_string(o.samples) + " is outside 1..16777216");
+  if (o.targetError < 0 || !std::isfinite(o.targetError)) throw InputError("--target-error must be a positive number");
+  if (o.maxSamples < 1 || o.maxSamples > (1 << 24)) throw InputError("--max-samples must be in 1..16777216");
+  if (!(o.distance > 0)) throw InputError("--distance must be > 0 (or inf)");
+  if (o.supersample < 1 || o.supersample > 16) throw InputError("--ss must be in 1..16");
+  if (o.gutter < -1 || o.gutter > 4096) throw InputError("--gutter must be in 0..4096");
+  if (o.uvSet < 0 || o.uvSet > 31) throw InputError("--uv must be in 0..31");
+}
+
+// The common header of every EXR a bake writes.
+void addCommonAttributes(ExrImage& img, const BakeOptions& o, const std::string& name, const std::string& inputHash) {
+  img.set("aobake:version", std::string(AOBAKE_VERSION));
+  img.set("aobake:command", o.commandLine);
+  img.set("aobake:block", name);
+  img.set("aobake:inputHash", inputHash);
+  img.set("aobake:mapResolution", o.resolution);
+  if (o.targetError > 0) {
+    img.set("aobake:targetError", float(o.targetError));
+    img.set("aobake:maxSamples", o.maxSamples);
+  } else {
+    img.set("aobake:samples", o.samples);
+  }
+  img.set("aobake:distance", o.distance);
+  img.set("aobake:gutter", o.gutter < 0 ? defaultGutter(o.resolution) : o.gutter);
+  img.set("aobake:supersample", o.supersample);
+  img.set("aobake:uvSet", o.uvSet);
+  img.set("aobake:ignoreBackfaces", int(o.ignoreBackfaces));
+  img.set("aobake:seed", std::to_string(o.seed));
+}
+
+bool upToDate(const fs::path& jsonPath, const fs::path& outDir, const std::string& inputHash, const json& params) {
+  std::error_code ec;
+  if (!fs::is_regular_file(jsonPath, ec)) return false;
+  try {
+    json old = json::parse(std::ifstream(jsonPath));
+    if (old.value("inputHash", "") != inputHash || old.value("parameters", json()) != params) return false;
+    for (const auto& [key, file] : old.at("outputs").items())
+      if (!fs::is_regular_file(outDir / fs::u8path(file.get<std::string>()), ec)) return false;
+    return true;
+  } catch (...) {
+    return false;
+  }
+}
+
+}  // namespace
+
+BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, const BakeOptions& o,
+                              const ProgressFn& progress, const LogFn& log) {
+  auto t0 = std::chrono::steady_clock::now();
+  validate(o);
+  BlockBakeResult res;
+  res.name = blockName(input);
+  const std::string& name = res.name;
+  auto warn = [&](const std::string& w, json& list) {
+    list.push_back(w);
+    if (log) log("warning: " + w);
+  };
+
+  GltfLoadOptions lo;
+  lo.uvSet = o.uvSet;
+  lo.requireUv = true;
+  lo.allowExternal = o.allowExternal;
+  GltfLoadResult loaded = loadGltf(input, lo);
+  const BlockMesh& mesh = loaded.mesh;
+  const std::string inputHash = hashFiles(loaded.files);
+  const json params = bakeParameters(o);
+  const fs::path jsonPath = outDir / fs::u8path(name + ".bake.json");
+
+  if (!o.force && upToDate(jsonPath, outDir, inputHash, params)) {
+    res.skipped = true;
+    res.report = json::parse(std::ifstream(jsonPath));
+    return res;
+  }
+  checkMemory(estimateBakeBytes(mesh.triangles.size(), mesh.positions.size(), o), pathString(input) + ": the bake at " +
+                                                                               std::to_string(o.resolution) + "x" +
+                                                                               std::to_string(o.resolution));
+  json warnings = json::array();
+  for (const auto& w : loaded.warnings) warn(w, warnings);
+
+  // Texels.
+  TexelRasterOptions ro;
+  ro.width = ro.height = o.resolution;
+  ro.supersample = o.supersample;
+  if (progress && !progress("texels", 0.0)) throw InterruptedError();
+  TexelMap texels = rasterizeTexels(mesh, ro);
+  if (interruptFlag()) throw InterruptedError();
+  const std::string uvName = "TEXCOORD_" + std::to_string(o.uvSet);
+  if (texels.coveredTexels == 0)
+    throw InputError(pathString(input) + ": " + uvName + " covers no texel of the map (all UV triangles have zero "
+                                                         "area or lie outside [0,1]); use --unwrap to generate UVs");
+  if (texels.overlapTexels)
+    warn(pathString(input) + ": " + std::to_string(texels.overlapTexels) + " texels are claimed by overlapping " + uvName +
+             " triangles (mirrored or stacked UV islands); they bake from the lower-numbered triangle",
+         warnings);
+  if (texels.outsideUvTriangles) {
+    char range[160];
+    std::snprintf(range, sizeof range, "u %.4g..%.4g, v %.4g..%.4g", texels.uvMin.x, texels.uvMax.x, texels.uvMin.y,
+                  texels.uvMax.y);
+    warn(pathString(input) + ": " + std::to_string(texels.outsideUvTriangles) + " triangles have " + uvName +
+             " outside [0,1] (" + range + "); only the part inside [0,1] is baked",
+         warnings);
+  }
+  if (texels.zeroAreaUvTriangles)
+    warn(pathString(input) + ": " + std::to_string(texels.zeroAreaUvTriangles) + " triangles have zero area in " + uvName +
+             " (they occlude but get no texels)",
+         warnings);
+
+  // Rays.
+  BlockScene scene(mesh, o.ignoreBackfaces);
+  AoBakeOptions ao;
+  ao.samples = o.samples;
+  ao.targetError = o.targetError;
+  ao.maxSamples = o.maxSamples;
+  ao.distance = o.distance;
+  ao.seed = o.seed;
+  AoBakeResult baked = bakeAo(scene, texels, ao, progress);
+  if (baked.insideTexels)
+    warn(pathString(input) + ": " + std::to_string(baked.insideTexels) +
+             " texels are inside geometry (most of their rays hit back faces)", warnings);
+  if (baked.cappedTexels)
+    warn(pathString(input) + ": " + std::to_string(baked.cappedTexels) + " texels reached --max-samples " +
+             std::to_string(o.maxSamples) + " above the target error", warnings);
+
+  // Gutter, applied to every map so assembled maps inherit it.
+  const int G = o.gutter < 0 ? defaultGutter(o.resolution) : o.gutter;
+  std::vector<int32_t> src = gutterSources(texels.covered, o.resolution, o.resolution, G);
+  std::vector<float> V = baked.visibility;
+  std::vector<glm::vec3> P = texels.position, Nm = texels.normal;
+  applyGutter(V, src);
+  applyGutter(P, src);
+  applyGutter(Nm, src);
+  std::vector<float> err = baked.stdError;
+  applyGutter(err, src);
+
+  // Outputs.
+  std::error_code ec;
+  fs::create_directories(outDir, ec);
+  if (ec) throw OutputError(pathString(outDir) + ": cannot create the output folder: " + ec.message());
+  const int W = o.resolution, H = o.resolution;
+  const size_t N = size_t(W) * H;
+  json outputs;
+  auto rgbaImage = [&](const std::vector<glm::vec3>& v, const char* what) {
+    ExrImage img;
+    img.width = W, img.height = H;
+    img.channels = {"R", "G", "B", "A"};
+    img.planes.assign(4, std::vector<float>(N));
+    for (size_t i = 0; i < N; ++i) {
+      img.planes[0][i] = v[i].x, img.planes[1][i] = v[i].y, img.planes[2][i] = v[i].z;
+      img.planes[3][i] = texels.covered[i] ? 1.0f : 0.0f;
+    }
+    addCommonAttributes(img, o, name, inputHash);
+    img.set("aobake:content", std::string(what));
+    return img;
+  };
+  {
+    ExrImage img;
+    img.width = W, img.height = H;
+    img.channels = {"Y"};
+    img.planes = {V};
+    addCommonAttributes(img, o, name, inputHash);
+    img.set("aobake:content", std::string("visibility V = 1 - AO (1 = unoccluded)"));
+    writeExr(outDir / fs::u8path(name + ".ao.exr"), img);
+    outputs["ao"] = name + ".ao.exr";
+    writePng16Grey(outDir / fs::u8path(name + ".ao.png"), W, H, V, {{"Software", "aobake " AOBAKE_VERSION}});
+    outputs["aoPng"] = name + ".ao.png";
+  }
+  writeExr(outDir / fs::u8path(name + ".position.exr"), rgbaImage(P, "block-space position (m); A = coverage"));
+  outputs["position"] = name + ".position.exr";
+  writeExr(outDir / fs::u8path(name + ".normal.exr"), rgbaImage(Nm, "block-space unit shading normal; A = coverage"));
+  outputs["normal"] = name + ".normal.exr";
+  if (o.errorMap) {
+    ExrImage img;
+    img.width = W, img.height = H;
+    img.channels = {"Y", "rays", "inside"};
+    img.planes.assign(3, std::vector<float>(N, 0.0f));
+    img.planes[0] = err;
+    for (size_t i = 0; i < N; ++i) img.planes[1][i] = float(baked.rays[i]), img.planes[2][i] = float(baked.inside[i]);
+    addCommonAttributes(img, o, name, inputHash);
+    img.set("aobake:content", std::string("Y = estimated standard error of V; rays = rays cast; inside = 1 where most rays hit back faces"));
+    writeExr(outDir / fs::u8path(name + ".error.exr"), img);
+    outputs["error"] = name + ".error.exr";
+  }
+
+  // The report, written last: it is the record that the outputs above are complete.
+  double minV = 1, sumV = 0;
+  for (size_t i = 0; i < N; ++i)
+    if (texels.covered[i]) minV = std::min(minV, double(baked.visibility[i])), sumV += baked.visibility[i];
+  Box3 bb = bounds(mesh);
+  json rep;
+  rep["version"] = 1;
+  rep["aobake"] = AOBAKE_VERSION;
+  rep["block"] = name;
+  rep["input"] = relativePathString(input, outDir);
+  rep["inputHash"] = inputHash;
+  rep["uvSet"] = o.uvSet;
+  rep["command"] = o.commandLine;
+  rep["parameters"] = params;
+  rep["outputs"] = outputs;
+  rep["mesh"] = {{"triangles", mesh.triangles.size()},
+                 {"vertices", mesh.positions.size()},
+                 {"degenerateTriangles", loaded.degenerateTriangles},
+                 {"skippedPrimitives", loaded.skippedPrimitives},
+                 {"computedNormals", loaded.computedNormals},
+                 {"bounds", {{"min", {bb.lo.x, bb.lo.y, bb.lo.z}}, {"max", {bb.hi.x, bb.hi.y, bb.hi.z}}}}};
+  rep["texels"] = {{"resolution", o.resolution},
+                   {"covered", texels.coveredTexels},
+                   {"coverage", double(texels.coveredTexels) / double(N)},
+                   {"overlapTexels", texels.overlapTexels},
+                   {"zeroAreaUvTriangles", texels.zeroAreaUvTriangles},
+                   {"outsideUvTriangles", texels.outsideUvTriangles},
+                   {"uvMin", {texels.uvMin.x, texels.uvMin.y}},
+                   {"uvMax", {texels.uvMax.x, texels.uvMax.y}},
+                   {"gutter", G}};
+  rep["ao"] = {{"raysCast", baked.raysCast},
+               {"seconds", baked.seconds},
+               {"raysPerSecond", baked.seconds > 0 ? double(baked.raysCast) / baked.seconds : 0.0},
+               {"rmsError", baked.rmsError},
+               {"maxError", baked.maxError},
+               {"cappedTexels", baked.cappedTexels},
+               {"insideTexels", baked.insideTexels},
+               {"meanV", texels.coveredTexels ? sumV / double(texels.coveredTexels) : 1.0},
+               {"minV", minV}};
+  rep["warnings"] = warnings;
+  rep["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  writeTextAtomically(jsonPath, rep.dump(2) + "\n");
+  res.report = std::move(rep);
+  return res;
+}
+
+}  // namespace aobake

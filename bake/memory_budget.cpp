@@ -1,0 +1,38 @@
+#include "bake/memory_budget.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "bake/errors.h"
+
+namespace aobake {
+
+size_t availableMemoryBytes() {
+  std::ifstream f("/proc/meminfo");
+  std::string key;
+  size_t kb;
+  std::string unit;
+  while (f >> key >> kb >> unit)
+    if (key == "MemAvailable:") return kb * 1024;
+  long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && size > 0 ? size_t(pages) * size_t(size) : size_t(-1);
+}
+
+std::string formatBytes(double b) {
+  char buf[64];
+  if (b >= 1024.0 * 1024 * 1024) std::snprintf(buf, sizeof buf, "%.1f GiB", b / (1024.0 * 1024 * 1024));
+  else std::snprintf(buf, sizeof buf, "%.1f MiB", b / (1024.0 * 1024));
+  return buf;
+}
+
+void checkMemory(size_t need, const std::string& what) {
+  size_t avail = availableMemoryBytes();
+  if (need > avail)
+    throw InputError(what + " needs about " + formatBytes(double(need)) + " of memory but only " +
+                     formatBytes(double(avail)) + " is available; lower the resolution or supersampling");
+}
+
+}  // namespace aobake

@@ -1,0 +1,98 @@
+// Low-discrepancy sampling for the bakes: Owen-scrambled, shuffled 2D Sobol points (Burley 2020,
+// "Practical Hash-based Owen Scrambling", JCGT 9(4)), mapped to the cosine-weighted hemisphere
+// (map bake, DESIGN.md 3.2) or the uniform sphere (grids, DESIGN.md 3.4).
+//
+// Every texel or grid point derives its own seed from a hash of (its index, the user's seed), never
+// from the thread that happens to run it, so bakes are bit-identical for any thread count. A point's
+// sample i is the i-th point of its own scrambled sequence, so adaptive batches extend the same
+// sequence and stay stratified.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include <glm/glm.hpp>
+
+namespace aobake {
+
+inline uint32_t reverseBits(uint32_t x) {
+  x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
+  x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
+  x = ((x >> 4) & 0x0F0F0F0Fu) | ((x & 0x0F0F0F0Fu) << 4);
+  x = ((x >> 8) & 0x00FF00FFu) | ((x & 0x00FF00FFu) << 8);
+  return (x >> 16) | (x << 16);
+}
+
+// A 64-bit mix (splitmix64 finalizer): seeds from indices.
+inline uint64_t mix64(uint64_t z) {
+  z += 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+inline uint32_t seedFor(uint64_t pointIndex, uint64_t userSeed, uint64_t stream) {
+  return uint32_t(mix64(mix64(pointIndex ^ (stream << 48)) ^ mix64(userSeed + 0x51ED270Bu)));
+}
+
+inline uint32_t hashCombine(uint32_t seed, uint32_t v) {
+  return seed ^ (v + 0x9e3779b9u + (seed << 6) + (seed >> 2));
+}
+
+// Burley's improved Laine-Karras permutation, operating on bit-reversed values.
+inline uint32_t laineKarras(uint32_t x, uint32_t seed) {
+  x ^= x * 0x3d20adeau;
+  x += seed;
+  x *= (seed >> 16) | 1u;
+  x ^= x * 0x05526c56u;
+  x ^= x * 0x53a22864u;
+  return x;
+}
+
+inline uint32_t nestedUniformScramble(uint32_t x, uint32_t seed) {
+  return reverseBits(laineKarras(reverseBits(x), seed));
+}
+
+// The first two Sobol dimensions: van der Corput, and the (x+1) polynomial dimension.
+inline uint32_t sobol0(uint32_t i) { return reverseBits(i); }
+inline uint32_t sobol1(uint32_t i) {
+  uint32_t r = 0;
+  for (uint32_t v = 1u << 31; i; i >>= 1, v ^= v >> 1)
+    if (i & 1u) r ^= v;
+  return r;
+}
+
+// Sample i in [0,1)^2 of the sequence with this seed.
+inline glm::vec2 sobol2D(uint32_t i, uint32_t seed) {
+  uint32_t idx = nestedUniformScramble(i, hashCombine(seed, 0x2545F491u));
+  uint32_t x = nestedUniformScramble(sobol0(idx), hashCombine(seed, 0x6A09E667u));
+  uint32_t y = nestedUniformScramble(sobol1(idx), hashCombine(seed, 0xBB67AE85u));
+  // 24 bits so the float is exact and strictly below 1.
+  return glm::vec2(float(x >> 8) * 0x1p-24f, float(y >> 8) * 0x1p-24f);
+}
+
+// Orthonormal basis around unit n (Duff et al. 2017, "Building an Orthonormal Basis, Revisited").
+inline void orthonormalBasis(const glm::vec3& n, glm::vec3& t, glm::vec3& b) {
+  float sign = std::copysign(1.0f, n.z);
+  float a = -1.0f / (sign + n.z);
+  float c = n.x * n.y * a;
+  t = glm::vec3(1.0f + sign * n.x * n.x * a, sign * c, -sign * n.x);
+  b = glm::vec3(c, sign + n.y * n.y * a, -n.y);
+}
+
+// Cosine-weighted direction about +Z (Malley's method): pdf = cos(theta)/pi.
+inline glm::vec3 cosineHemisphere(glm::vec2 u) {
+  float r = std::sqrt(u.x);
+  float phi = 6.28318530717958647692f * u.y;
+  return glm::vec3(r * std::cos(phi), r * std::sin(phi), std::sqrt(std::max(0.0f, 1.0f - u.x)));
+}
+
+// Uniform direction on the unit sphere: pdf = 1/(4 pi).
+inline glm::vec3 uniformSphere(glm::vec2 u) {
+  float z = 1.0f - 2.0f * u.x;
+  float r = std::sqrt(std::max(0.0f, 1.0f - z * z));
+  float phi = 6.28318530717958647692f * u.y;
+  return glm::vec3(r * std::cos(phi), r * std::sin(phi), z);
+}
+
+}  // namespace aobake

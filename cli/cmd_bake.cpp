@@ -1,0 +1,111 @@
+// `aobake bake IN... -o DIR`: bake every input block's maps (bake/block_bake.h).
+#include <cstdio>
+#include <filesystem>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "bake/block_bake.h"
+#include "bake/errors.h"
+#include "cli/commands.h"
+#include "cli/terminal.h"
+#include "formats/file_util.h"
+
+namespace fs = std::filesystem;
+
+namespace aobake::cli {
+namespace {
+
+struct BakeArgs {
+  std::vector<std::string> inputs;
+  std::string outDir;
+  std::string distance = "1.0";
+  int threads = 0;
+  bool json = false, quiet = false;
+  BakeOptions opt;
+};
+
+int runBake(BakeArgs& a, const Context& ctx) {
+  setThreads(a.threads);
+  a.opt.distance = parseDistance(a.distance);
+  a.opt.commandLine = ctx.commandLine;
+  Terminal term(a.quiet);
+  std::set<std::string> names;
+  for (const auto& in : a.inputs) {
+    std::string n = blockName(fs::u8path(in));
+    if (!names.insert(n).second)
+      throw UsageError("two inputs have the block name \"" + n + "\"; their outputs would collide in " + a.outDir);
+  }
+  nlohmann::json all = nlohmann::json::array();
+  int code = 0;
+  for (const auto& in : a.inputs) {
+    const fs::path input = fs::u8path(in);
+    try {
+      BlockBakeResult r = bakeBlockFile(input, fs::u8path(a.outDir), a.opt, term.progress(blockName(input)),
+                                        [&](const std::string& l) { term.warn(l); });
+      term.endProgress();
+      if (r.skipped) {
+        term.info(r.name + ": up to date (use --force to bake again)");
+      } else {
+        const auto& ao = r.report["ao"];
+        char line[512];
+        std::snprintf(line, sizeof line, "%s: %d x %d, %zu texels covered, %.3g rays in %.2f s (%.3g rays/s), est. error RMS %.4f max %.4f",
+                      r.name.c_str(), a.opt.resolution, a.opt.resolution, r.report["texels"]["covered"].get<size_t>(),
+                      ao["raysCast"].get<double>(), ao["seconds"].get<double>(), ao["raysPerSecond"].get<double>(),
+                      ao["rmsError"].get<double>(), ao["maxError"].get<double>());
+        term.info(line);
+      }
+      nlohmann::json entry = r.report;
+      entry["status"] = r.skipped ? "up-to-date" : "baked";
+      all.push_back(entry);
+    } catch (const InterruptedError&) {
+      term.endProgress();
+      throw;
+    } catch (const Error& e) {
+      term.endProgress();
+      term.error(e.what());
+      all.push_back({{"block", blockName(input)}, {"input", in}, {"status", "failed"}, {"error", e.what()},
+                     {"exitCode", int(e.code)}});
+      if (code == 0) code = int(e.code);
+    }
+  }
+  if (a.json) std::printf("%s\n", all.dump(2).c_str());
+  return code;
+}
+
+}  // namespace
+
+Runner addBakeCommand(CLI::App& app) {
+  auto a = std::make_shared<BakeArgs>();
+  BakeOptions d;
+  CLI::App* c = app.add_subcommand("bake", "Bake AO, position and normal maps of glTF building blocks");
+  c->footer(
+      "\nOutputs per block NAME (the input's file stem) in DIR: NAME.ao.exr (V = 1 - AO, channel Y),\n"
+      "NAME.ao.png (16-bit grey), NAME.position.exr and NAME.normal.exr (block space RGB, coverage in A),\n"
+      "NAME.error.exr (with --error-map) and NAME.bake.json (parameters and figures).\n"
+      "Blocks whose outputs are up to date (same input hash and parameters) are skipped.\n\n"
+      "Example:\n  aobake bake samples/kit/*.glb -o out/kit --resolution 512 --samples 256 --distance 1.0\n");
+  c->add_option("inputs", a->inputs, "glTF building blocks (.gltf or .glb)")->required();
+  c->add_option("-o,--output", a->outDir, "Output folder")->required();
+  c->add_option("--resolution", a->opt.resolution, "Map width and height in texels (1..16384)")->default_val(d.resolution);
+  auto* samples = c->add_option("--samples", a->opt.samples, "Rays per texel")->default_val(d.samples);
+  c->add_option("--target-error", a->opt.targetError,
+                "Sample adaptively until each texel's estimated standard error is below this (e.g. 0.01)")
+      ->excludes(samples);
+  c->add_option("--max-samples", a->opt.maxSamples, "Cap on rays per texel with --target-error")->default_val(d.maxSamples);
+  c->add_option("--distance", a->distance, "Ray distance D in metres, or inf (unbounded)")->default_str("1.0");
+  c->add_option("--gutter", a->opt.gutter, "Gutter width in texels (default: resolution/128, at least 2)");
+  c->add_option("--ss", a->opt.supersample, "Supersampling: K x K sub-samples per texel")->default_val(d.supersample);
+  c->add_option("--uv", a->opt.uvSet, "UV set (TEXCOORD_n) the maps are laid out on")->default_val(d.uvSet);
+  c->add_flag("--ignore-backfaces", a->opt.ignoreBackfaces, "Let rays pass through back faces of single-sided materials");
+  c->add_flag("--error-map", a->opt.errorMap, "Also write NAME.error.exr (standard error, rays, inside flag)");
+  c->add_option("--threads", a->threads, "Worker threads (0 = all cores)")->default_val(0);
+  c->add_option("--seed", a->opt.seed, "Sampling seed")->default_val(d.seed);
+  c->add_flag("--force", a->opt.force, "Bake even when the outputs are up to date");
+  c->add_flag("--allow-external", a->opt.allowExternal, "Read glTF buffers outside the asset's folder");
+  c->add_flag("--json", a->json, "Print the reports as JSON on stdout");
+  c->add_flag("-q,--quiet", a->quiet, "Print errors only");
+  return [a](const Context& ctx) { return runBake(*a, ctx); };
+}
+
+}  // namespace aobake::cli

@@ -1,0 +1,122 @@
+// `aobake inspect FILE`: an output's header attributes and per-channel statistics.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "bake/errors.h"
+#include "cli/commands.h"
+#include "formats/bake_report.h"
+#include "formats/exr_io.h"
+#include "formats/file_util.h"
+#include "formats/png_io.h"
+
+namespace fs = std::filesystem;
+
+namespace aobake::cli {
+namespace {
+
+struct InspectArgs {
+  std::string file;
+  bool json = false;
+};
+
+struct Stats {
+  double min = INFINITY, max = -INFINITY, sum = 0;
+  size_t n = 0, nonFinite = 0;
+  void add(double v) {
+    if (!std::isfinite(v)) { ++nonFinite; return; }
+    min = std::min(min, v), max = std::max(max, v), sum += v, ++n;
+  }
+  nlohmann::json toJson() const {
+    return {{"min", n ? min : 0.0}, {"max", n ? max : 0.0}, {"mean", n ? sum / double(n) : 0.0}, {"nonFinite", nonFinite}};
+  }
+};
+
+int runInspect(const InspectArgs& a) {
+  const fs::path file = fs::u8path(a.file);
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) throw InputError(a.file + ": no such file");
+  std::string ext = file.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+  nlohmann::json out;
+  out["file"] = a.file;
+  if (ext == ".exr") {
+    ExrImage img = readExr(file);
+    out["width"] = img.width;
+    out["height"] = img.height;
+    nlohmann::json attrs;
+    for (const auto& at : img.attributes) attrs[at.name] = formatExrValue(at.value);
+    out["attributes"] = attrs;
+    const std::vector<float>* cov = img.plane("A");
+    for (size_t c = 0; c < img.channels.size(); ++c) {
+      Stats all, covered;
+      for (size_t i = 0; i < img.planes[c].size(); ++i) {
+        all.add(img.planes[c][i]);
+        if (cov && (*cov)[i] > 0.5f) covered.add(img.planes[c][i]);
+      }
+      nlohmann::json cs = all.toJson();
+      if (cov && img.channels[c] != "A") cs["covered"] = covered.toJson();
+      out["channels"][img.channels[c]] = cs;
+    }
+    if (cov) {
+      size_t n = 0;
+      for (float v : *cov) n += v > 0.5f;
+      out["coveredTexels"] = n;
+    }
+  } else if (ext == ".png") {
+    PngImage img = readPng(file);
+    out["width"] = img.width;
+    out["height"] = img.height;
+    for (int c = 0; c < img.channels; ++c) {
+      Stats s;
+      for (size_t i = size_t(c); i < img.pixels.size(); i += size_t(img.channels)) s.add(img.pixels[i]);
+      out["channels"][std::to_string(c)] = s.toJson();
+    }
+  } else if (ext == ".json") {
+    out["content"] = readJsonFile(file);
+  } else {
+    throw InputError(a.file + ": unknown file type (expected .exr, .png or .json)");
+  }
+  if (a.json) {
+    std::printf("%s\n", out.dump(2).c_str());
+    return 0;
+  }
+  std::printf("%s", a.file.c_str());
+  if (out.contains("width")) std::printf(": %d x %d", out["width"].get<int>(), out["height"].get<int>());
+  std::printf("\n");
+  if (out.contains("attributes")) {
+    std::printf("attributes:\n");
+    for (const auto& [k, v] : out["attributes"].items()) std::printf("  %-24s %s\n", k.c_str(), v.get<std::string>().c_str());
+  }
+  if (out.contains("channels")) {
+    std::printf("channels:%s\n", out.contains("coveredTexels") ? "            all texels                         covered texels" : "");
+    for (const auto& [k, v] : out["channels"].items()) {
+      std::printf("  %-8s min %-10.6g max %-10.6g mean %-10.6g", k.c_str(), v["min"].get<double>(), v["max"].get<double>(),
+                  v["mean"].get<double>());
+      if (v.contains("covered"))
+        std::printf("  min %-10.6g max %-10.6g mean %-10.6g", v["covered"]["min"].get<double>(),
+                    v["covered"]["max"].get<double>(), v["covered"]["mean"].get<double>());
+      if (v["nonFinite"].get<size_t>()) std::printf("  NON-FINITE: %zu", v["nonFinite"].get<size_t>());
+      std::printf("\n");
+    }
+  }
+  if (out.contains("coveredTexels")) std::printf("covered texels: %zu\n", out["coveredTexels"].get<size_t>());
+  if (out.contains("content")) std::printf("%s\n", out["content"].dump(2).c_str());
+  return 0;
+}
+
+}  // namespace
+
+Runner addInspectCommand(CLI::App& app) {
+  auto a = std::make_shared<InspectArgs>();
+  CLI::App* c = app.add_subcommand("inspect", "Print an output's header and statistics (EXR, PNG, JSON)");
+  c->footer("\nExample:\n  aobake inspect out/kit/wall.ao.exr\n");
+  c->add_option("file", a->file, "The file")->required();
+  c->add_flag("--json", a->json, "Print as JSON");
+  return [a](const Context&) { return runInspect(*a); };
+}
+
+}  // namespace aobake::cli

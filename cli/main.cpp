@@ -1,0 +1,135 @@
+// aobake: the command line. Thin: parse options (CLI11), call the library, print, map errors to exit
+// codes. Everything is caught once here.
+#include <csignal>
+#include <cstdio>
+#include <memory>
+
+#include <tbb/global_control.h>
+
+#include "bake/errors.h"
+#include "bake/progress.h"
+#include "cli/commands.h"
+#include "formats/file_util.h"
+
+namespace {
+
+std::unique_ptr<tbb::global_control> gThreads;
+
+extern "C" void onSignal(int sig) {
+  // A second signal stops at once; the first asks the running job to stop at its next check.
+  if (aobake::interruptFlag().exchange(true)) {
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+  }
+}
+
+const char* kExitCodes =
+    "Exit codes:\n"
+    "  0    success (also when every output was already up to date)\n"
+    "  1    internal error (a bug: please report it)\n"
+    "  2    usage error (bad command line)\n"
+    "  3    bad input (a file or parameter that cannot be used; the message names file and element)\n"
+    "  4    output failure (an output could not be written)\n"
+    "  130  interrupted (SIGINT/SIGTERM): finished outputs kept, no temporary files left\n";
+
+}  // namespace
+
+namespace aobake::cli {
+
+float parseDistance(const std::string& s) {
+  std::string l;
+  for (char c : s) l += char(std::tolower(static_cast<unsigned char>(c)));
+  if (l == "inf" || l == "infinity") return INFINITY;
+  try {
+    size_t pos = 0;
+    double d = std::stod(s, &pos);
+    if (pos == s.size() && d > 0 && std::isfinite(d)) return float(d);
+  } catch (...) {
+  }
+  throw UsageError("--distance: expected a positive number or inf, got \"" + s + "\"");
+}
+
+void setThreads(int threads) {
+  if (threads < 0) throw UsageError("--threads must be >= 0 (0 = all cores)");
+  if (threads > 0) gThreads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(threads));
+}
+
+}  // namespace aobake::cli
+
+int main(int argc, char** argv) {
+  using namespace aobake;
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+
+  cli::Context ctx;
+  for (int i = 0; i < argc; ++i) {
+    std::string a = argv[i];
+    bool quote = a.empty() || a.find_first_of(" \t\"'\\$") != std::string::npos;
+    ctx.commandLine += (i ? " " : "") + (quote ? "'" + a + "'" : a);
+  }
+
+  CLI::App app{"aobake " AOBAKE_VERSION ": ambient-occlusion baking for modular game content.\n"
+               "Bakes AO maps and AO grids for glTF building blocks and composites them into levels."};
+  app.footer(std::string("\nRun 'aobake help COMMAND' or 'aobake COMMAND --help' for a command's options.\n") + kExitCodes);
+  app.require_subcommand(1);
+  app.set_version_flag("--version", AOBAKE_VERSION);
+
+  std::vector<std::pair<CLI::App*, cli::Runner>> commands;
+  auto add = [&](cli::Runner (*fn)(CLI::App&)) {
+    size_t before = app.get_subcommands({}).size();
+    cli::Runner r = fn(app);
+    auto subs = app.get_subcommands({});
+    commands.emplace_back(subs[before], std::move(r));
+  };
+  add(&cli::addBakeCommand);
+  add(&cli::addInspectCommand);
+
+  std::string helpTopic;
+  CLI::App* help = app.add_subcommand("help", "Show the help of a command");
+  help->add_option("command", helpTopic, "The command");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return int(ExitCode::Usage);
+  }
+
+  if (help->parsed()) {
+    for (auto& [sub, _] : commands)
+      if (sub->get_name() == helpTopic) {
+        std::fputs(sub->help().c_str(), stdout);
+        return 0;
+      }
+    if (!helpTopic.empty()) {
+      std::fprintf(stderr, "aobake: unknown command \"%s\"\n", helpTopic.c_str());
+      return int(ExitCode::Usage);
+    }
+    std::fputs(app.help().c_str(), stdout);
+    return 0;
+  }
+
+  try {
+    for (auto& [sub, run] : commands)
+      if (sub->parsed()) return run(ctx);
+  } catch (const Error& e) {
+    removePendingTemporaries();
+    std::fprintf(stderr, "aobake: %s%s\n", e.code == ExitCode::Interrupted ? "" : "error: ", e.what());
+    return int(e.code);
+  } catch (const std::bad_alloc&) {
+    removePendingTemporaries();
+    std::fprintf(stderr, "aobake: error: out of memory\n");
+    return int(ExitCode::BadInput);
+  } catch (const std::exception& e) {
+    removePendingTemporaries();
+    std::fprintf(stderr, "aobake: internal error: %s\n", e.what());
+    return int(ExitCode::Failure);
+  }
+  return int(ExitCode::Usage);
+}

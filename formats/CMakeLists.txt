@@ -1,0 +1,14 @@
+# aobake_formats: files in and out (glTF, EXR, PNG, JSON reports, atomic writes).
+add_library(aobake_formats STATIC
+  tinygltf_impl.cpp
+  gltf_reader.cpp
+  file_util.cpp
+  exr_io.cpp
+  png_io.cpp
+  bake_report.cpp
+  gltf_writer.cpp
+)
+target_include_directories(aobake_formats PUBLIC ${PROJECT_SOURCE_DIR} /usr/include/stb)
+target_link_libraries(aobake_formats PUBLIC aobake_core nlohmann_json::nlohmann_json OpenEXR::OpenEXR
+  OpenMeshCore PkgConfig::OIIO xxhash)
+target_compile_definitions(aobake_formats PUBLIC _USE_MATH_DEFINES)

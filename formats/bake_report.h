@@ -1,0 +1,22 @@
+// JSON helpers for reports (NAME.bake.json, manifests): the ray distance (JSON has no infinity, so
+// an unbounded D is the string "inf"), and paths relative to the report's folder.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace aobake {
+
+nlohmann::json distanceToJson(float d);
+// Accepts a number or "inf"; throws InputError naming `where` otherwise.
+float distanceFromJson(const nlohmann::json& j, const std::string& where);
+
+// `p` relative to folder `base` (generic form, UTF-8), or absolute when no relative path exists.
+std::string relativePathString(const std::filesystem::path& p, const std::filesystem::path& base);
+
+// Reads a JSON file; throws InputError "FILE: invalid JSON: ..." or "FILE: cannot read".
+nlohmann::json readJsonFile(const std::filesystem::path& file);
+
+}  // namespace aobake

@@ -1,0 +1,122 @@
+#include "formats/file_util.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <mutex>
+#include <set>
+
+#include <xxhash.h>
+
+#include "bake/errors.h"
+
+namespace fs = std::filesystem;
+
+namespace aobake {
+
+namespace {
+std::mutex gPendingMutex;
+std::set<fs::path>& pending() {
+  static std::set<fs::path> s;
+  return s;
+}
+std::atomic<uint64_t> gCounter{0};
+
+std::string hex128(XXH128_hash_t h) {
+  char buf[33];
+  std::snprintf(buf, sizeof buf, "%016llx%016llx", (unsigned long long)h.high64, (unsigned long long)h.low64);
+  return buf;
+}
+}  // namespace
+
+std::vector<uint8_t> readFileBytes(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  if (!f) throw std::runtime_error("cannot open " + pathString(p) + ": " + std::strerror(errno));
+  f.seekg(0, std::ios::end);
+  std::streamoff size = f.tellg();
+  if (size < 0) throw std::runtime_error("cannot read " + pathString(p));
+  f.seekg(0);
+  std::vector<uint8_t> bytes(static_cast<size_t>(size));
+  if (size > 0 && !f.read(reinterpret_cast<char*>(bytes.data()), size))
+    throw std::runtime_error("cannot read " + pathString(p));
+  return bytes;
+}
+
+std::string pathString(const fs::path& p) {
+  auto u8 = p.u8string();
+  return std::string(u8.begin(), u8.end());
+}
+
+std::string hashBytes(const void* data, size_t size) { return hex128(XXH3_128bits(data, size)); }
+
+std::string hashFiles(const std::vector<fs::path>& files) {
+  XXH3_state_t* st = XXH3_createState();
+  XXH3_128bits_reset(st);
+  for (const auto& f : files) {
+    std::vector<uint8_t> b = readFileBytes(f);
+    uint64_t n = b.size();
+    XXH3_128bits_update(st, &n, sizeof n);
+    XXH3_128bits_update(st, b.data(), b.size());
+  }
+  std::string h = hex128(XXH3_128bits_digest(st));
+  XXH3_freeState(st);
+  return h;
+}
+
+fs::path temporaryPathFor(const fs::path& target) {
+  fs::path dir = target.parent_path();
+  std::string name = "." + pathString(target.filename()) + ".tmp" + std::to_string(::getpid()) + "-" +
+                     std::to_string(gCounter++);
+  // Keep the real extension last so libraries that pick the format from the name still work.
+  name += target.extension().string();
+  return dir / fs::u8path(name);
+}
+
+void writeAtomically(const fs::path& target, const std::function<void(const fs::path&)>& write) {
+  fs::path tmp = temporaryPathFor(target);
+  {
+    std::lock_guard<std::mutex> lock(gPendingMutex);
+    pending().insert(tmp);
+  }
+  auto forget = [&] {
+    std::lock_guard<std::mutex> lock(gPendingMutex);
+    pending().erase(tmp);
+  };
+  try {
+    write(tmp);
+    int fd = ::open(tmp.c_str(), O_RDONLY);
+    if (fd < 0) throw OutputError(pathString(target) + ": the temporary file was not written");
+    ::fsync(fd);
+    ::close(fd);
+    std::error_code ec;
+    fs::rename(tmp, target, ec);
+    if (ec) throw OutputError(pathString(target) + ": cannot rename the temporary file into place: " + ec.message());
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    forget();
+    throw;
+  }
+  forget();
+}
+
+void writeTextAtomically(const fs::path& target, const std::string& text) {
+  writeAtomically(target, [&](const fs::path& tmp) {
+    std::ofstream f(tmp, std::ios::binary);
+    f.write(text.data(), std::streamsize(text.size()));
+    f.close();
+    if (!f) throw OutputError(pathString(target) + ": write failed: " + std::strerror(errno));
+  });
+}
+
+void removePendingTemporaries() {
+  std::lock_guard<std::mutex> lock(gPendingMutex);
+  for (const auto& p : pending()) ::unlink(p.c_str());
+  pending().clear();
+}
+
+}  // namespace aobake

@@ -1,0 +1,34 @@
+// Files: whole-file reads, UTF-8 path strings for messages, content hashes (xxHash), and atomic
+// writes: every output is written to a temporary name in its folder and renamed over the target, so a
+// failed or interrupted run never leaves a half-written file where a good one was.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace aobake {
+
+std::vector<uint8_t> readFileBytes(const std::filesystem::path& p);
+std::string pathString(const std::filesystem::path& p);  // UTF-8
+
+// 128-bit XXH3 of the concatenated files' bytes, as 32 hex digits.
+std::string hashFiles(const std::vector<std::filesystem::path>& files);
+std::string hashBytes(const void* data, size_t size);
+
+// The temporary name used for `target` (same folder, so the rename is atomic).
+std::filesystem::path temporaryPathFor(const std::filesystem::path& target);
+
+// Calls write(tmp) to produce the file at a temporary path, fsyncs it and renames it over target.
+// On any failure the temporary file is removed and OutputError is thrown; target is untouched.
+void writeAtomically(const std::filesystem::path& target,
+                     const std::function<void(const std::filesystem::path& tmp)>& write);
+void writeTextAtomically(const std::filesystem::path& target, const std::string& text);
+
+// Temporary files still being written, removed by removePendingTemporaries() (from a signal handler's
+// follow-up, or at exit after an interruption).
+void removePendingTemporaries();
+
+}  // namespace aobake

@@ -1,0 +1,736 @@
+// glTF reader: see gltf_reader.h. Accessors are decoded here (not by tinygltf), with every offset and
+// index checked, because the bake must never read out of bounds on a broken file.
+#include "formats/gltf_reader.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <sstream>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <glm/gtc/matrix_inverse.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include "bake/errors.h"
+#include "formats/file_util.h"
+#include "formats/tinygltf.h"
+
+namespace fs = std::filesystem;
+
+namespace aobake {
+namespace {
+
+struct OmTraits : OpenMesh::DefaultTraits {
+  using Point = OpenMesh::Vec3d;
+  using Normal = OpenMesh::Vec3d;
+  VertexAttributes(OpenMesh::Attributes::Normal);
+  FaceAttributes(OpenMesh::Attributes::Normal);
+};
+using OmMesh = OpenMesh::TriMesh_ArrayKernelT<OmTraits>;
+
+// Extensions that change how geometry must be decoded and that aobake does not decode.
+const std::set<std::string> kCompression = {"KHR_draco_mesh_compression", "EXT_meshopt_compression"};
+// Required extensions that aobake understands or that do not affect geometry.
+const std::set<std::string> kUnderstood = {
+    "KHR_mesh_quantization", "KHR_texture_transform", "EXT_mesh_gpu_instancing",
+    "KHR_materials_unlit", "KHR_materials_emissive_strength", "KHR_materials_ior",
+    "KHR_materials_specular", "KHR_materials_transmission", "KHR_materials_volume",
+    "KHR_materials_clearcoat", "KHR_materials_sheen", "KHR_materials_variants",
+    "KHR_materials_iridescence", "KHR_materials_anisotropy", "KHR_materials_pbrSpecularGlossiness",
+    "KHR_texture_basisu", "EXT_texture_webp", "KHR_lights_punctual", "KHR_materials_dispersion"};
+
+// Filesystem callbacks for tinygltf: no shell expansion of paths, and no reads outside the asset's
+// folder unless allowed (a build machine bakes files it did not author).
+struct FsContext {
+  fs::path baseDir;
+  bool allowExternal = false;
+  std::vector<fs::path>* files = nullptr;
+  std::string refused;
+};
+
+bool insideDir(const fs::path& dir, const fs::path& p) {
+  std::error_code ec;
+  fs::path a = fs::weakly_canonical(dir, ec);
+  fs::path b = fs::weakly_canonical(p, ec);
+  auto ai = a.begin(), bi = b.begin();
+  for (; ai != a.end(); ++ai, ++bi)
+    if (bi == b.end() || *ai != *bi) return false;
+  return true;
+}
+
+bool fsFileExists(const std::string& path, void* user) {
+  auto* ctx = static_cast<FsContext*>(user);
+  fs::path p = fs::u8path(path);
+  if (!ctx->allowExternal && !insideDir(ctx->baseDir, p)) {
+    ctx->refused = path;
+    return false;
+  }
+  std::error_code ec;
+  return fs::is_regular_file(p, ec);
+}
+
+std::string fsExpand(const std::string& path, void*) { return path; }
+
+bool fsRead(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
+  auto* ctx = static_cast<FsContext*>(user);
+  fs::path p = fs::u8path(path);
+  if (!ctx->allowExternal && !insideDir(ctx->baseDir, p)) {
+    if (err) *err = "refused: outside the asset's folder (use --allow-external)";
+    return false;
+  }
+  try {
+    *out = readFileBytes(p);
+  } catch (const std::exception& e) {
+    if (err) *err = e.what();
+    return false;
+  }
+  if (ctx->files) ctx->files->push_back(p);
+  return true;
+}
+
+bool fsWrite(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+  if (err) *err = "writing is not supported here";
+  return false;
+}
+
+// Image "loader" that decodes nothing: AO baking needs geometry only.
+bool noImage(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*,
+             int, void*) {
+  return true;
+}
+
+class Reader {
+ public:
+  Reader(const fs::path& file, const GltfLoadOptions& opt, GltfLoadResult& out)
+      : file_(file), name_(pathString(file)), opt_(opt), out_(out) {}
+
+  void run();
+
+ private:
+  // Message prefix naming file, mesh and primitive.
+  std::string where(int mesh, int prim) const {
+    std::ostringstream s;
+    s << name_ << ": mesh " << mesh;
+    if (mesh >= 0 && mesh < int(model_.meshes.size()) && !model_.meshes[mesh].name.empty())
+      s << " \"" << model_.meshes[mesh].name << "\"";
+    if (prim >= 0) s << " primitive " << prim;
+    return s.str();
+  }
+  [[noreturn]] void fail(const std::string& msg) const { throw InputError(msg); }
+
+  // Reads accessor `index` as `comps` doubles per element (normalized integers mapped per the spec).
+  std::vector<double> readAccessor(int index, int wantComps, const std::string& ctx) const;
+  std::vector<uint32_t> readIndices(int index, size_t vertexCount, const std::string& ctx) const;
+  void visitNode(int node, const glm::dmat4& parent, int depth);
+  void addMeshInstance(int node, int mesh, const glm::dmat4& world);
+  void addPrimitive(int node, int mesh, int prim, const glm::dmat4& world);
+  glm::dmat3 uvTransform(const tinygltf::Primitive& p, int mesh, int prim) const;
+  void checkRequiredExtensions(const std::vector<uint8_t>& bytes) const;
+
+  fs::path file_;
+  std::string name_;
+  GltfLoadOptions opt_;
+  GltfLoadResult& out_;
+  tinygltf::Model model_;
+  bool missingUv_ = false;
+};
+
+int componentSize(int type) {
+  switch (type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
+    default: return 0;
+  }
+}
+
+int typeComponents(int type) {
+  switch (type) {
+    case TINYGLTF_TYPE_SCALAR: return 1;
+    case TINYGLTF_TYPE_VEC2: return 2;
+    case TINYGLTF_TYPE_VEC3: return 3;
+    case TINYGLTF_TYPE_VEC4: return 4;
+    default: return 0;
+  }
+}
+
+// One component at p, converted to double; normalized integers per glTF 2.0 section 3.11.
+double readComponent(const unsigned char* p, int type, bool normalized) {
+  switch (type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE: {
+      int8_t v; std::memcpy(&v, p, 1);
+      return normalized ? std::max(v / 127.0, -1.0) : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: {
+      uint8_t v; std::memcpy(&v, p, 1);
+      return normalized ? v / 255.0 : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_SHORT: {
+      int16_t v; std::memcpy(&v, p, 2);
+      return normalized ? std::max(v / 32767.0, -1.0) : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+      uint16_t v; std::memcpy(&v, p, 2);
+      return normalized ? v / 65535.0 : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+      uint32_t v; std::memcpy(&v, p, 4);
+      return normalized ? v / 4294967295.0 : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+      float v; std::memcpy(&v, p, 4);
+      return v;
+    }
+  }
+  return 0.0;
+}
+
+std::vector<double> Reader::readAccessor(int index, int wantComps, const std::string& ctx) const {
+  if (index < 0 || index >= int(model_.accessors.size()))
+    fail(ctx + ": accessor " + std::to_string(index) + " does not exist");
+  const auto& acc = model_.accessors[index];
+  const std::string actx = ctx + " (accessor " + std::to_string(index) + ")";
+  const int csize = componentSize(acc.componentType);
+  const int comps = typeComponents(acc.type);
+  if (csize == 0) fail(actx + ": unknown componentType " + std::to_string(acc.componentType));
+  if (comps != wantComps)
+    fail(actx + ": has " + std::to_string(comps) + " components per element, expected " +
+         std::to_string(wantComps));
+  const size_t elemSize = size_t(csize) * comps;
+  if (acc.count > (size_t(1) << 31)) fail(actx + ": count " + std::to_string(acc.count) + " is too large");
+  std::vector<double> out(acc.count * comps, 0.0);
+
+  // Checks that `count` elements of `stride` bytes from byte `offset` of buffer view `viewIndex` exist.
+  auto viewData = [&](int viewIndex, size_t offset, size_t stride, size_t esize, size_t count,
+                      const std::string& what) -> const unsigned char* {
+    if (viewIndex < 0 || viewIndex >= int(model_.bufferViews.size()))
+      fail(actx + ": " + what + "bufferView " + std::to_string(viewIndex) + " does not exist");
+    const auto& view = model_.bufferViews[viewIndex];
+    if (view.buffer < 0 || view.buffer >= int(model_.buffers.size()))
+      fail(actx + ": bufferView " + std::to_string(viewIndex) + " names buffer " +
+           std::to_string(view.buffer) + ", which does not exist");
+    const auto& buf = model_.buffers[view.buffer].data;
+    if (view.byteOffset > buf.size() || view.byteLength > buf.size() - view.byteOffset)
+      fail(actx + ": bufferView " + std::to_string(viewIndex) + " (bytes " +
+           std::to_string(view.byteOffset) + ".." + std::to_string(view.byteOffset + view.byteLength) +
+           ") runs past the end of buffer " + std::to_string(view.buffer) + " (" +
+           std::to_string(buf.size()) + " bytes)");
+    if (count > 0) {
+      size_t need = offset + stride * (count - 1) + esize;
+      if (offset > view.byteLength || stride > view.byteLength || need > view.byteLength)
+        fail(actx + ": " + what + "data (" + std::to_string(count) + " elements) runs past the end of bufferView " +
+             std::to_string(viewIndex) + " (" + std::to_string(view.byteLength) + " bytes)");
+    }
+    return buf.data() + view.byteOffset + offset;
+  };
+
+  if (acc.bufferView >= 0) {
+    if (acc.bufferView >= int(model_.bufferViews.size()))
+      fail(actx + ": bufferView " + std::to_string(acc.bufferView) + " does not exist");
+    const auto& view = model_.bufferViews[acc.bufferView];
+    size_t stride = view.byteStride ? view.byteStride : elemSize;
+    if (stride < elemSize) fail(actx + ": byteStride " + std::to_string(stride) + " is smaller than an element");
+    const unsigned char* base = viewData(acc.bufferView, acc.byteOffset, stride, elemSize, acc.count, "");
+    for (size_t i = 0; i < acc.count; ++i)
+      for (int c = 0; c < comps; ++c)
+        out[i * comps + c] = readComponent(base + i * stride + size_t(c) * csize, acc.componentType, acc.normalized);
+  }
+  if (acc.sparse.isSparse) {
+    const auto& sp = acc.sparse;
+    if (sp.count < 0 || size_t(sp.count) > acc.count)
+      fail(actx + ": sparse count " + std::to_string(sp.count) + " exceeds the accessor's count");
+    int isize = componentSize(sp.indices.componentType);
+    if (isize == 0 || sp.indices.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT ||
+        sp.indices.componentType == TINYGLTF_COMPONENT_TYPE_BYTE || sp.indices.componentType == TINYGLTF_COMPONENT_TYPE_SHORT)
+      fail(actx + ": sparse indices have an invalid componentType");
+    if (sp.indices.byteOffset < 0 || sp.values.byteOffset < 0) fail(actx + ": negative sparse byteOffset");
+    const unsigned char* ib = viewData(sp.indices.bufferView, size_t(sp.indices.byteOffset), isize, isize,
+                                       size_t(sp.count), "sparse indices ");
+    const unsigned char* vb = viewData(sp.values.bufferView, size_t(sp.values.byteOffset), elemSize, elemSize,
+                                       size_t(sp.count), "sparse values ");
+    for (int k = 0; k < sp.count; ++k) {
+      double di = readComponent(ib + size_t(k) * isize, sp.indices.componentType, false);
+      if (di >= double(acc.count))
+        fail(actx + ": sparse index " + std::to_string(uint64_t(di)) + " is out of range (count " +
+             std::to_string(acc.count) + ")");
+      size_t i = size_t(di);
+      for (int c = 0; c < comps; ++c)
+        out[i * comps + c] = readComponent(vb + size_t(k) * elemSize + size_t(c) * csize, acc.componentType, acc.normalized);
+    }
+  }
+  return out;
+}
+
+std::vector<uint32_t> Reader::readIndices(int index, size_t vertexCount, const std::string& ctx) const {
+  if (index < 0 || index >= int(model_.accessors.size()))
+    fail(ctx + ": indices accessor " + std::to_string(index) + " does not exist");
+  const auto& acc = model_.accessors[index];
+  if (acc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+      acc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+      acc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+    fail(ctx + ": indices accessor " + std::to_string(index) + " has componentType " +
+         std::to_string(acc.componentType) + ", expected an unsigned integer type");
+  std::vector<double> raw = readAccessor(index, 1, ctx + ": indices");
+  std::vector<uint32_t> idx(raw.size());
+  for (size_t i = 0; i < raw.size(); ++i) {
+    if (raw[i] >= double(vertexCount))
+      fail(ctx + ": index " + std::to_string(uint64_t(raw[i])) + " at position " + std::to_string(i) +
+           " is out of range (" + std::to_string(vertexCount) + " vertices)");
+    idx[i] = uint32_t(raw[i]);
+  }
+  return idx;
+}
+
+glm::dmat4 localTransform(const tinygltf::Node& n) {
+  if (n.matrix.size() == 16) {
+    glm::dmat4 m;
+    std::memcpy(glm::value_ptr(m), n.matrix.data(), 16 * sizeof(double));  // column-major, as glTF
+    return m;
+  }
+  glm::dmat4 m(1.0);
+  if (n.translation.size() == 3) m = glm::translate(m, glm::dvec3(n.translation[0], n.translation[1], n.translation[2]));
+  if (n.rotation.size() == 4) {
+    glm::dquat q(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]);  // glTF: x, y, z, w
+    double len = glm::length(q);
+    if (len > 0 && std::isfinite(len)) m = m * glm::mat4_cast(q / len);
+  }
+  if (n.scale.size() == 3) m = glm::scale(m, glm::dvec3(n.scale[0], n.scale[1], n.scale[2]));
+  return m;
+}
+
+bool finiteMat(const glm::dmat4& m) {
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r)
+      if (!std::isfinite(m[c][r])) return false;
+  return true;
+}
+
+void Reader::visitNode(int node, const glm::dmat4& parent, int depth) {
+  if (node < 0 || node >= int(model_.nodes.size()))
+    fail(name_ + ": node " + std::to_string(node) + " does not exist");
+  if (depth > 256) fail(name_ + ": node " + std::to_string(node) + ": node hierarchy deeper than 256 (a cycle?)");
+  const auto& n = model_.nodes[node];
+  glm::dmat4 world = parent * localTransform(n);
+  if (!finiteMat(world)) fail(name_ + ": node " + std::to_string(node) + ": transform is not finite");
+  if (n.mesh >= 0) {
+    if (n.mesh >= int(model_.meshes.size()))
+      fail(name_ + ": node " + std::to_string(node) + " names mesh " + std::to_string(n.mesh) + ", which does not exist");
+    auto inst = n.extensions.find("EXT_mesh_gpu_instancing");
+    if (inst != n.extensions.end() && inst->second.Has("attributes")) {
+      const auto& attrs = inst->second.Get("attributes");
+      const std::string ctx = name_ + ": node " + std::to_string(node) + " EXT_mesh_gpu_instancing";
+      std::vector<double> t, r, s;
+      size_t count = 0;
+      auto get = [&](const char* key, int comps, std::vector<double>& v) {
+        if (attrs.Has(key)) {
+          v = readAccessor(attrs.Get(key).GetNumberAsInt(), comps, ctx + " " + key);
+          count = std::max(count, v.size() / comps);
+        }
+      };
+      get("TRANSLATION", 3, t);
+      get("ROTATION", 4, r);
+      get("SCALE", 3, s);
+      for (size_t i = 0; i < count; ++i) {
+        glm::dmat4 m(1.0);
+        if (t.size() >= 3 * (i + 1)) m = glm::translate(m, glm::dvec3(t[3 * i], t[3 * i + 1], t[3 * i + 2]));
+        if (r.size() >= 4 * (i + 1)) {
+          glm::dquat q(r[4 * i + 3], r[4 * i], r[4 * i + 1], r[4 * i + 2]);
+          double len = glm::length(q);
+          if (len > 0 && std::isfinite(len)) m = m * glm::mat4_cast(q / len);
+        }
+        if (s.size() >= 3 * (i + 1)) m = glm::scale(m, glm::dvec3(s[3 * i], s[3 * i + 1], s[3 * i + 2]));
+        // Instance transforms apply in the node's local space, before the node's world transform.
+        addMeshInstance(node, n.mesh, world * m);
+      }
+    } else {
+      addMeshInstance(node, n.mesh, world);
+    }
+  }
+  for (int child : n.children) visitNode(child, world, depth + 1);
+}
+
+void Reader::addMeshInstance(int node, int mesh, const glm::dmat4& world) {
+  ++out_.nodeInstances;
+  const auto& m = model_.meshes[mesh];
+  for (int p = 0; p < int(m.primitives.size()); ++p) addPrimitive(node, mesh, p, world);
+}
+
+// KHR_texture_transform of the texture that reads the baked UV set: the AO map must use the same
+// texture coordinates as the material (glTF Duck/glTF-Quantized stores integer UVs scaled this way).
+glm::dmat3 Reader::uvTransform(const tinygltf::Primitive& p, int, int) const {
+  if (p.material < 0 || p.material >= int(model_.materials.size())) return glm::dmat3(1.0);
+  const auto& mat = model_.materials[p.material];
+  auto fromExt = [&](const tinygltf::ExtensionMap& ext, int texCoord, glm::dmat3& out) {
+    auto it = ext.find("KHR_texture_transform");
+    if (it == ext.end()) return false;
+    const auto& v = it->second;
+    int tc = texCoord;
+    if (v.Has("texCoord")) tc = v.Get("texCoord").GetNumberAsInt();
+    if (tc != opt_.uvSet) return false;
+    double ox = 0, oy = 0, rot = 0, sx = 1, sy = 1;
+    if (v.Has("offset") && v.Get("offset").ArrayLen() == 2) {
+      ox = v.Get("offset").Get(0).GetNumberAsDouble();
+      oy = v.Get("offset").Get(1).GetNumberAsDouble();
+    }
+    if (v.Has("rotation")) rot = v.Get("rotation").GetNumberAsDouble();
+    if (v.Has("scale") && v.Get("scale").ArrayLen() == 2) {
+      sx = v.Get("scale").Get(0).GetNumberAsDouble();
+      sy = v.Get("scale").Get(1).GetNumberAsDouble();
+    }
+    // The extension's matrix: T * R * S, with R = [[cos, sin], [-sin, cos]] (column-major below).
+    glm::dmat3 T(1, 0, 0, 0, 1, 0, ox, oy, 1);
+    glm::dmat3 R(std::cos(rot), -std::sin(rot), 0, std::sin(rot), std::cos(rot), 0, 0, 0, 1);
+    glm::dmat3 S(sx, 0, 0, 0, sy, 0, 0, 0, 1);
+    out = T * R * S;
+    return true;
+  };
+  glm::dmat3 t(1.0);
+  if (mat.occlusionTexture.index >= 0 && fromExt(mat.occlusionTexture.extensions, mat.occlusionTexture.texCoord, t)) return t;
+  if (mat.pbrMetallicRoughness.baseColorTexture.index >= 0 &&
+      fromExt(mat.pbrMetallicRoughness.baseColorTexture.extensions, mat.pbrMetallicRoughness.baseColorTexture.texCoord, t))
+    return t;
+  if (mat.normalTexture.index >= 0 && fromExt(mat.normalTexture.extensions, mat.normalTexture.texCoord, t)) return t;
+  if (mat.emissiveTexture.index >= 0 && fromExt(mat.emissiveTexture.extensions, mat.emissiveTexture.texCoord, t)) return t;
+  if (mat.pbrMetallicRoughness.metallicRoughnessTexture.index >= 0 &&
+      fromExt(mat.pbrMetallicRoughness.metallicRoughnessTexture.extensions,
+              mat.pbrMetallicRoughness.metallicRoughnessTexture.texCoord, t))
+    return t;
+  return glm::dmat3(1.0);
+}
+
+// Angle-weighted vertex normals through OpenMesh. The primitive's vertices are used as the file gives
+// them (no welding), so the file's splits at hard edges are kept. Faces OpenMesh cannot add
+// (non-manifold) get their own copies of their vertices.
+std::vector<glm::dvec3> computeNormals(const std::vector<glm::dvec3>& pos, const std::vector<uint32_t>& tris,
+                                       size_t& nonManifoldFaces) {
+  OmMesh om;
+  std::vector<OmMesh::VertexHandle> vh(pos.size());
+  for (size_t i = 0; i < pos.size(); ++i) vh[i] = om.add_vertex(OmMesh::Point(pos[i].x, pos[i].y, pos[i].z));
+  std::vector<OmMesh::FaceHandle> faceOf(tris.size() / 3);
+  for (size_t f = 0; f * 3 + 2 < tris.size(); ++f) {
+    uint32_t a = tris[3 * f], b = tris[3 * f + 1], c = tris[3 * f + 2];
+    if (a == b || b == c || a == c) continue;
+    OmMesh::FaceHandle fh = om.add_face(vh[a], vh[b], vh[c]);
+    if (!fh.is_valid()) {
+      ++nonManifoldFaces;
+      OmMesh::VertexHandle d[3];
+      for (int k = 0; k < 3; ++k) {
+        uint32_t v = tris[3 * f + k];
+        d[k] = om.add_vertex(om.point(vh[v]));
+      }
+      fh = om.add_face(d[0], d[1], d[2]);
+    }
+    faceOf[f] = fh;
+  }
+  om.update_face_normals();
+  // Angle-weighted normal (Thürmer & Wüthrich 1998): sum over incident faces of sector angle x face normal.
+  std::vector<glm::dvec3> n(pos.size(), glm::dvec3(0.0));
+  for (size_t i = 0; i < pos.size(); ++i) {
+    OpenMesh::Vec3d acc(0, 0, 0);
+    for (auto heh : om.vih_range(vh[i])) {
+      if (om.is_boundary(heh)) continue;
+      acc += om.calc_sector_angle(heh) * om.normal(om.face_handle(heh));
+    }
+    n[i] = glm::dvec3(acc[0], acc[1], acc[2]);
+  }
+  // Vertices duplicated for non-manifold faces contribute their face's normal to the original vertex.
+  for (size_t f = 0; f < faceOf.size(); ++f) {
+    if (!faceOf[f].is_valid()) continue;
+    for (auto fv : om.fv_range(faceOf[f])) {
+      if (fv.idx() < int(pos.size())) continue;
+      for (int k = 0; k < 3; ++k) {
+        uint32_t v = tris[3 * f + k];
+        if ((om.point(fv) - om.point(vh[v])).sqrnorm() == 0) {
+          auto fn = om.normal(faceOf[f]);
+          n[v] += glm::dvec3(fn[0], fn[1], fn[2]) * (M_PI / 3);
+          break;
+        }
+      }
+    }
+  }
+  return n;
+}
+
+void Reader::addPrimitive(int node, int mesh, int prim, const glm::dmat4& world) {
+  const auto& p = model_.meshes[mesh].primitives[prim];
+  const std::string ctx = where(mesh, prim);
+  for (const auto& [ext, _] : p.extensions)
+    if (kCompression.count(ext))
+      fail(ctx + ": uses " + ext + ", which aobake does not decode; re-export the block without mesh "
+                 "compression (e.g. Blender's glTF exporter with Compression off)");
+  const int mode = p.mode < 0 ? TINYGLTF_MODE_TRIANGLES : p.mode;
+  if (mode == TINYGLTF_MODE_POINTS || mode == TINYGLTF_MODE_LINE || mode == TINYGLTF_MODE_LINE_LOOP ||
+      mode == TINYGLTF_MODE_LINE_STRIP) {
+    ++out_.skippedPrimitives;
+    out_.warnings.push_back(ctx + ": mode " + std::string(mode == TINYGLTF_MODE_POINTS ? "POINTS" : "LINES") +
+                            " has no surface; skipped");
+    return;
+  }
+  if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN)
+    fail(ctx + ": unknown primitive mode " + std::to_string(mode));
+
+  auto posIt = p.attributes.find("POSITION");
+  if (posIt == p.attributes.end()) fail(ctx + ": POSITION missing");
+  std::vector<double> pos = readAccessor(posIt->second, 3, ctx + ": POSITION");
+  const size_t nv = pos.size() / 3;
+  for (size_t i = 0; i < pos.size(); ++i)
+    if (!std::isfinite(pos[i])) fail(ctx + ": POSITION of vertex " + std::to_string(i / 3) + " is not finite");
+
+  std::vector<double> nrm;
+  auto nIt = p.attributes.find("NORMAL");
+  if (nIt != p.attributes.end()) {
+    nrm = readAccessor(nIt->second, 3, ctx + ": NORMAL");
+    if (nrm.size() != pos.size()) fail(ctx + ": NORMAL has " + std::to_string(nrm.size() / 3) +
+                                       " elements, POSITION has " + std::to_string(nv));
+  }
+
+  std::vector<double> uv;
+  if (opt_.uvSet >= 0) {
+    const std::string key = "TEXCOORD_" + std::to_string(opt_.uvSet);
+    auto uIt = p.attributes.find(key);
+    if (uIt == p.attributes.end()) {
+      if (opt_.requireUv) {
+        std::string have;
+        for (const auto& [k, _] : p.attributes)
+          if (k.rfind("TEXCOORD_", 0) == 0) have += (have.empty() ? "" : ", ") + k;
+        fail(ctx + ": " + key + " missing" + (have.empty() ? " (the primitive has no UVs; use --unwrap to generate them)"
+                                                           : " (it has " + have + "; choose one with --uv)"));
+      }
+    } else {
+      uv = readAccessor(uIt->second, 2, ctx + ": " + key);
+      if (uv.size() / 2 != nv) fail(ctx + ": " + key + " has " + std::to_string(uv.size() / 2) +
+                                    " elements, POSITION has " + std::to_string(nv));
+      glm::dmat3 t = uvTransform(p, mesh, prim);
+      for (size_t i = 0; i < nv; ++i) {
+        glm::dvec3 q = t * glm::dvec3(uv[2 * i], uv[2 * i + 1], 1.0);
+        uv[2 * i] = q.x;
+        uv[2 * i + 1] = q.y;
+        if (!std::isfinite(q.x) || !std::isfinite(q.y))
+          fail(ctx + ": " + key + " of vertex " + std::to_string(i) + " is not finite");
+      }
+    }
+  }
+
+  std::vector<uint32_t> idx;
+  if (p.indices >= 0) idx = readIndices(p.indices, nv, ctx);
+  else {
+    idx.resize(nv);
+    for (size_t i = 0; i < nv; ++i) idx[i] = uint32_t(i);
+  }
+  // Expand strips and fans (glTF 2.0 section 3.7.2.1).
+  std::vector<uint32_t> tris;
+  if (mode == TINYGLTF_MODE_TRIANGLES) {
+    if (idx.size() % 3) out_.warnings.push_back(ctx + ": " + std::to_string(idx.size()) +
+                                                " indices is not a multiple of 3; the last ones are ignored");
+    tris.assign(idx.begin(), idx.begin() + (idx.size() / 3) * 3);
+  } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+    for (size_t i = 0; i + 2 < idx.size(); ++i) {
+      size_t a = i, b = i + 1 + i % 2, c = i + 2 - i % 2;
+      tris.insert(tris.end(), {idx[a], idx[b], idx[c]});
+    }
+  } else {
+    for (size_t i = 1; i + 1 < idx.size(); ++i) tris.insert(tris.end(), {idx[i], idx[i + 1], idx[0]});
+  }
+
+  // Transform into block space.
+  const glm::dmat3 lin(world);
+  const double det = glm::determinant(lin);
+  if (!(std::fabs(det) > 0.0)) {
+    out_.warnings.push_back(ctx + ": node " + std::to_string(node) + " has a singular transform; skipped");
+    return;
+  }
+  const glm::dmat3 nmat = glm::inverseTranspose(lin);
+  std::vector<glm::dvec3> wp(nv);
+  for (size_t i = 0; i < nv; ++i) {
+    wp[i] = glm::dvec3(world * glm::dvec4(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2], 1.0));
+    if (!std::isfinite(wp[i].x) || !std::isfinite(wp[i].y) || !std::isfinite(wp[i].z) ||
+        std::fabs(wp[i].x) > 3e38 || std::fabs(wp[i].y) > 3e38 || std::fabs(wp[i].z) > 3e38)
+      fail(ctx + ": POSITION of vertex " + std::to_string(i) + " is not finite after the node transform");
+  }
+  // A negative determinant mirrors the primitive; glTF then defines front faces as clockwise, so the
+  // winding is flipped to keep block space counter-clockwise.
+  if (det < 0)
+    for (size_t f = 0; f * 3 + 2 < tris.size(); ++f) std::swap(tris[3 * f + 1], tris[3 * f + 2]);
+
+  std::vector<glm::dvec3> wn(nv);
+  bool needComputed = nrm.empty();
+  if (!nrm.empty()) {
+    size_t bad = 0;
+    for (size_t i = 0; i < nv; ++i) {
+      glm::dvec3 n = nmat * glm::dvec3(nrm[3 * i], nrm[3 * i + 1], nrm[3 * i + 2]);
+      double len = glm::length(n);
+      if (!(len > 1e-30) || !std::isfinite(len)) { ++bad; wn[i] = glm::dvec3(0); }
+      else wn[i] = n / len;
+    }
+    if (bad) {
+      out_.warnings.push_back(ctx + ": " + std::to_string(bad) + " NORMAL values are zero or not finite; "
+                              "computed from the geometry there");
+      needComputed = true;
+    }
+  }
+  if (needComputed) {
+    size_t nonManifold = 0;
+    std::vector<glm::dvec3> cn = computeNormals(wp, tris, nonManifold);
+    for (size_t i = 0; i < nv; ++i) {
+      if (!nrm.empty() && wn[i] != glm::dvec3(0)) continue;
+      double len = glm::length(cn[i]);
+      wn[i] = len > 0 ? cn[i] / len : glm::dvec3(0);
+    }
+    if (nrm.empty()) ++out_.computedNormals;
+    if (nonManifold)
+      out_.warnings.push_back(ctx + ": " + std::to_string(nonManifold) + " non-manifold faces (normals computed per face there)");
+  }
+
+  // Append, skipping triangles with zero area in 3D.
+  BlockMesh& bm = out_.mesh;
+  const uint32_t base = uint32_t(bm.positions.size());
+  if (bm.positions.size() + nv > (size_t(1) << 31)) fail(ctx + ": too many vertices in the block");
+  PrimitiveSource src;
+  src.node = node;
+  src.mesh = mesh;
+  src.primitive = prim;
+  src.meshName = model_.meshes[mesh].name;
+  src.material = p.material;
+  if (p.material >= int(model_.materials.size())) fail(ctx + ": material " + std::to_string(p.material) + " does not exist");
+  src.doubleSided = p.material >= 0 && model_.materials[p.material].doubleSided;
+  const uint32_t srcIndex = uint32_t(bm.sources.size());
+  bm.sources.push_back(src);
+  for (size_t i = 0; i < nv; ++i) {
+    bm.positions.emplace_back(glm::vec3(wp[i]));
+    glm::vec3 n(wn[i]);
+    bm.normals.push_back(n);
+    if (!uv.empty()) bm.uvs.emplace_back(float(uv[2 * i]), float(uv[2 * i + 1]));
+    else if (opt_.uvSet >= 0) bm.uvs.emplace_back(0.0f, 0.0f), missingUv_ = true;
+  }
+  size_t degenerate = 0;
+  for (size_t f = 0; f * 3 + 2 < tris.size(); ++f) {
+    glm::uvec3 t(tris[3 * f], tris[3 * f + 1], tris[3 * f + 2]);
+    // Area in float block space: what the ray tracer will see.
+    glm::vec3 a = bm.positions[base + t.x], b = bm.positions[base + t.y], c = bm.positions[base + t.z];
+    glm::vec3 cr = glm::cross(b - a, c - a);
+    if (t.x == t.y || t.y == t.z || t.x == t.z || !(glm::dot(cr, cr) > 0.0f)) { ++degenerate; continue; }
+    bm.triangles.push_back(t + glm::uvec3(base));
+    bm.triSource.push_back(srcIndex);
+  }
+  // Vertices whose normals could not be computed (only on degenerate triangles) get any unit vector.
+  for (size_t i = base; i < bm.normals.size(); ++i)
+    if (!(glm::dot(bm.normals[i], bm.normals[i]) > 0.5f)) bm.normals[i] = glm::vec3(0, 1, 0);
+  if (degenerate) {
+    out_.degenerateTriangles += degenerate;
+    out_.warnings.push_back(ctx + ": " + std::to_string(degenerate) + " degenerate (zero-area) triangles skipped");
+  }
+}
+
+// Compression extensions are refused before tinygltf parses the file: their accessors have no
+// bufferView, which tinygltf would report as a less helpful "invalid bufferView".
+void Reader::checkRequiredExtensions(const std::vector<uint8_t>& bytes) const {
+  std::string_view text;
+  if (bytes.size() >= 20 && std::memcmp(bytes.data(), "glTF", 4) == 0) {
+    uint32_t len, type;
+    std::memcpy(&len, bytes.data() + 12, 4);
+    std::memcpy(&type, bytes.data() + 16, 4);
+    if (type != 0x4E4F534Au || len > bytes.size() - 20) return;  // tinygltf reports the broken container
+    text = std::string_view(reinterpret_cast<const char*>(bytes.data()) + 20, len);
+  } else {
+    text = std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  }
+  nlohmann::json j = nlohmann::json::parse(text.begin(), text.end(), nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return;
+  auto it = j.find("extensionsRequired");
+  if (it == j.end() || !it->is_array()) return;
+  for (const auto& e : *it)
+    if (e.is_string() && kCompression.count(e.get<std::string>()))
+      fail(name_ + ": requires " + e.get<std::string>() + ", which aobake does not decode; re-export the block "
+                   "without mesh compression (e.g. Blender's glTF exporter with Compression off)");
+}
+
+void Reader::run() {
+  std::vector<uint8_t> bytes;
+  try {
+    bytes = readFileBytes(file_);
+  } catch (const std::exception& e) {
+    fail(name_ + ": cannot read: " + e.what());
+  }
+  out_.files.push_back(file_);
+  FsContext ctx;
+  ctx.baseDir = file_.parent_path().empty() ? fs::path(".") : file_.parent_path();
+  ctx.allowExternal = opt_.allowExternal;
+  ctx.files = &out_.files;
+  checkRequiredExtensions(bytes);
+  tinygltf::TinyGLTF loader;
+  tinygltf::FsCallbacks cb{&fsFileExists, &fsExpand, &fsRead, &fsWrite, &ctx};
+  loader.SetFsCallbacks(cb);
+  loader.SetImageLoader(&noImage, nullptr);
+  std::string err, warn;
+  bool ok;
+  const std::string baseDir = pathString(ctx.baseDir);
+  if (bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0) {
+    ok = loader.LoadBinaryFromMemory(&model_, &err, &warn, bytes.data(), unsigned(bytes.size()), baseDir);
+  } else {
+    if (bytes.empty()) fail(name_ + ": the file is empty");
+    ok = loader.LoadASCIIFromString(&model_, &err, &warn, reinterpret_cast<const char*>(bytes.data()),
+                                    unsigned(bytes.size()), baseDir);
+  }
+  auto clean = [](std::string s) {
+    while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+    for (auto& ch : s) if (ch == '\n') ch = ';';
+    return s;
+  };
+  if (!ok || !err.empty()) {
+    std::string msg = clean(err.empty() ? warn : err);
+    if (!ctx.refused.empty())
+      msg += " (" + ctx.refused + " is outside the asset's folder; use --allow-external to read it)";
+    fail(name_ + ": " + (msg.empty() ? "not a valid glTF file" : msg));
+  }
+  if (!warn.empty()) out_.warnings.push_back(name_ + ": " + clean(warn));
+  if (model_.asset.version.rfind("2", 0) != 0)
+    fail(name_ + ": asset.version is \"" + model_.asset.version + "\"; only glTF 2.x is supported");
+  for (const auto& ext : model_.extensionsRequired) {
+    if (kCompression.count(ext))
+      fail(name_ + ": requires " + ext + ", which aobake does not decode; re-export the block without mesh "
+                   "compression (e.g. Blender's glTF exporter with Compression off)");
+    if (!kUnderstood.count(ext))
+      out_.warnings.push_back(name_ + ": requires extension " + ext + ", which aobake ignores");
+  }
+
+  int scene = model_.defaultScene;
+  if (scene >= int(model_.scenes.size())) fail(name_ + ": scene " + std::to_string(scene) + " does not exist");
+  std::vector<int> roots;
+  if (scene < 0 && !model_.scenes.empty()) scene = 0;
+  if (scene >= 0) roots = model_.scenes[scene].nodes;
+  else {
+    // No scene at all: use every root node (a node that is nobody's child).
+    std::vector<bool> isChild(model_.nodes.size(), false);
+    for (const auto& n : model_.nodes)
+      for (int c : n.children)
+        if (c >= 0 && c < int(isChild.size())) isChild[c] = true;
+    for (int i = 0; i < int(model_.nodes.size()); ++i)
+      if (!isChild[i]) roots.push_back(i);
+    if (!roots.empty()) out_.warnings.push_back(name_ + ": no scene; using all root nodes");
+  }
+  for (int r : roots) visitNode(r, glm::dmat4(1.0), 0);
+  if (out_.mesh.triangles.empty()) fail(name_ + ": the default scene has no triangles");
+  // A block is UV-mapped everywhere or not at all: without requireUv, one primitive lacking the set
+  // means the block has no usable UVs (the unwrapper then makes a new set for all of it).
+  if (missingUv_) out_.mesh.uvs.clear();
+}
+
+}  // namespace
+
+GltfLoadResult loadGltf(const fs::path& file, const GltfLoadOptions& options) {
+  GltfLoadResult out;
+  Reader(file, options, out).run();
+  return out;
+}
+
+}  // namespace aobake

@@ -1,0 +1,38 @@
+// glTF 2.0 input (.gltf and .glb, through tinygltf): flattens the default scene of a building block into
+// one BlockMesh in block space. Handles matrix/TRS node transforms (and EXT_mesh_gpu_instancing),
+// TRIANGLES/TRIANGLE_STRIP/TRIANGLE_FAN (POINTS and LINES are skipped with a warning), indexed and
+// non-indexed primitives, interleaved buffer views, sparse accessors, normalized integer attributes
+// (KHR_mesh_quantization), KHR_texture_transform on the baked UV set, data URIs and percent-encoded or
+// Unicode file names. Missing normals are computed with OpenMesh (angle-weighted, keeping the file's
+// vertex splits). Every error names the file, mesh and primitive and is thrown as InputError.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "bake/block_mesh.h"
+
+namespace aobake {
+
+struct GltfLoadOptions {
+  int uvSet = 0;               // TEXCOORD_n read into BlockMesh::uvs; -1 reads none
+  bool requireUv = true;       // a primitive without TEXCOORD_n is an error (else: the block has no UVs)
+  bool allowExternal = false;  // accept buffer URIs that are absolute or leave the asset's folder
+};
+
+struct GltfLoadResult {
+  BlockMesh mesh;
+  std::vector<std::string> warnings;
+  size_t degenerateTriangles = 0;   // zero-area triangles in 3D: skipped
+  size_t skippedPrimitives = 0;     // POINTS / LINES primitives
+  size_t computedNormals = 0;       // primitives whose normals were computed
+  size_t nodeInstances = 0;         // mesh instances placed (nodes x GPU instances)
+  std::vector<std::filesystem::path> files;  // the glTF file and every external buffer it read
+};
+
+// Throws InputError with "FILE: mesh M "NAME" primitive P: what" style messages.
+GltfLoadResult loadGltf(const std::filesystem::path& file, const GltfLoadOptions& options = {});
+
+}  // namespace aobake

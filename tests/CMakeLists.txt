@@ -1,0 +1,20 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Where the third-party conformance assets live (tests skip when the folder is absent).
+set(AOBAKE_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "The shared folder beside the checkout")
+
+function(aobake_test name)
+  add_executable(${name} ${name}.cpp ${ARGN})
+  target_link_libraries(${name} PRIVATE aobake_pipeline GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    AOBAKE_SHARED_DIR="${AOBAKE_SHARED_DIR}"
+    AOBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    AOBAKE_BINARY="$<TARGET_FILE:aobake>")
+  add_dependencies(${name} aobake)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+aobake_test(test_tclip)
+aobake_test(test_texel_raster)
+aobake_test(test_map_bake)

@@ -1,0 +1,185 @@
+// Map bake against analytic cases (DESIGN.md 3.2): a plane is unoccluded, a floor at the foot of a long
+// wall has V = (1 + x/sqrt(x^2+h^2))/2, a closed box is fully occluded; adaptive sampling meets its
+// target; supersampling and thread count do not change what they should not.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include <tbb/global_control.h>
+
+#include "bake/ao_bake.h"
+#include "bake/ray_scene.h"
+#include "bake/texel_raster.h"
+#include "mesh_builders.h"
+
+using namespace aobake;
+using namespace aobake::test;
+
+namespace {
+
+struct Baked {
+  TexelMap texels;
+  AoBakeResult ao;
+};
+
+Baked bake(const BlockMesh& m, int res, int samples, float distance, double targetError = 0, int ss = 1,
+           uint64_t seed = 0) {
+  Baked b;
+  TexelRasterOptions ro;
+  ro.width = ro.height = res;
+  ro.supersample = ss;
+  b.texels = rasterizeTexels(m, ro);
+  BlockScene scene(m, false);
+  AoBakeOptions o;
+  o.samples = samples;
+  o.targetError = targetError;
+  o.distance = distance;
+  o.seed = seed;
+  b.ao = bakeAo(scene, b.texels, o);
+  return b;
+}
+
+void expectAllOne(const Baked& b) {
+  size_t covered = 0;
+  for (size_t i = 0; i < b.texels.texels(); ++i) {
+    if (!b.texels.covered[i]) continue;
+    ++covered;
+    ASSERT_EQ(b.ao.visibility[i], 1.0f) << "texel " << i % b.texels.width << "," << i / b.texels.width;
+  }
+  EXPECT_GT(covered, 0u);
+}
+
+}  // namespace
+
+TEST(MapBake, FlatQuadIsUnoccluded) {
+  BlockMesh m;
+  addQuad(m, {-1, 0, -1}, {0, 0, 2}, {2, 0, 0});  // faces +y
+  expectAllOne(bake(m, 64, 256, INFINITY));
+}
+
+TEST(MapBake, FlatQuadOfManyCoplanarTrianglesIsUnoccluded) {
+  BlockMesh m;
+  addQuad(m, {-1, 0, -1}, {0, 0, 2}, {2, 0, 0}, {}, 37, 23);  // 1702 coplanar triangles, edges off the texel grid
+  expectAllOne(bake(m, 128, 128, INFINITY));
+}
+
+TEST(MapBake, FlatQuadIsUnoccludedAtTinyAndHugeScales) {
+  for (float scale : {1e-4f, 1e4f}) {
+    for (glm::vec3 offset : {glm::vec3(0), glm::vec3(3, 5, -7)}) {
+      BlockMesh m;
+      addQuad(m, {-1, 0, -1}, {0, 0, 2}, {2, 0, 0}, {}, 16, 16);
+      transformMesh(m, scale, offset * scale);
+      SCOPED_TRACE("scale " + std::to_string(scale));
+      expectAllOne(bake(m, 64, 64, 1.0f * scale));
+    }
+  }
+}
+
+// Floor (y = 0, facing +y) in front of a wall (x = 0, facing +x) of height h and length 100 h, D = inf.
+// For a floor point at distance x from an infinite wall, the wall covers the directions above the line
+// from the point to the wall's top edge: AO = (1 - x/sqrt(x^2+h^2))/2, so V = (1 + x/sqrt(x^2+h^2))/2.
+TEST(MapBake, FloorAtTheFootOfALongWall) {
+  const float h = 1.0f, L = 100.0f * h, X = 4.0f;
+  BlockMesh m;
+  addQuad(m, {0, 0, -0.25f}, {0, 0, 0.5f}, {X, 0, 0}, {0, 0, 1, 0.5f});          // floor strip, faces +y
+  addQuad(m, {0, 0, -L / 2}, {0, h, 0}, {0, 0, L}, {0, 0.5f, 1, 1});             // wall, faces +x
+  const int samples = 4096;
+  Baked b = bake(m, 64, samples, INFINITY);
+  int checked = 0;
+  double worstSigmas = 0;
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 64; ++x) {
+      size_t i = size_t(y) * 64 + x;
+      if (!b.texels.covered[i] || b.texels.normal[i].y < 0.9f) continue;
+      glm::vec3 p = b.texels.position[i];
+      if (p.x < 0.1f || p.x > 3.9f || std::fabs(p.z) > 0.2f) continue;
+      double exact = 0.5 * (1.0 + p.x / std::sqrt(p.x * p.x + h * h));
+      double se = std::sqrt(exact * (1 - exact) / samples);
+      double dev = std::fabs(b.ao.visibility[i] - exact);
+      worstSigmas = std::max(worstSigmas, dev / se);
+      EXPECT_LE(dev, 4 * se) << "x = " << p.x << " V = " << b.ao.visibility[i] << " exact " << exact;
+      ++checked;
+    }
+  EXPECT_GE(checked, 8 * 4);  // >= 8 distances (several texel rows each)
+  std::printf("wall: %d texels, worst deviation %.2f standard errors\n", checked, worstSigmas);
+}
+
+TEST(MapBake, FloorOfAClosedBoxIsFullyOccluded) {
+  BlockMesh m;
+  addBox(m, {-1, 0, -1}, {1, 2, 1}, /*inward=*/true);
+  Baked b = bake(m, 96, 256, 4.0f);  // D >= the diagonal (3.46)
+  size_t checked = 0;
+  for (size_t i = 0; i < b.texels.texels(); ++i) {
+    if (!b.texels.covered[i]) continue;
+    ASSERT_EQ(b.ao.visibility[i], 0.0f) << "texel " << i << " at " << b.texels.position[i].x << ","
+                                        << b.texels.position[i].y << "," << b.texels.position[i].z;
+    ++checked;
+  }
+  EXPECT_GT(checked, 1000u);
+  EXPECT_EQ(b.ao.insideTexels, 0u);  // inward faces: the rays hit front faces
+}
+
+TEST(MapBake, PlaneInsideAClosedOutwardBoxIsFlaggedInside) {
+  // A plane inside a box whose faces look outward sees only the box's back faces.
+  BlockMesh m;
+  addBox(m, {-2, -2, -2}, {2, 2, 2}, /*inward=*/false);
+  addQuad(m, {-0.5f, 0, -0.5f}, {0, 0, 1}, {1, 0, 0}, {0.9f, 0.9f, 0.99f, 0.99f});
+  Baked b = bake(m, 64, 64, INFINITY);
+  EXPECT_GT(b.ao.insideTexels, 0u);
+}
+
+TEST(MapBake, TargetErrorIsMetAndMatchesAHighSampleBake) {
+  const float h = 1.0f;
+  BlockMesh m;
+  addQuad(m, {0, 0, -2}, {0, 0, 4}, {4, 0, 0}, {0, 0, 1, 0.5f});
+  addQuad(m, {0, 0, -2}, {0, h, 0}, {0, 0, 4}, {0, 0.5f, 1, 1});
+  const double target = 0.01;
+  Baked adaptive = bake(m, 32, 0, 2.0f, target);
+  Baked ref = bake(m, 32, 16384, 2.0f, 0, 1, /*seed=*/99);
+  double sum2 = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < adaptive.texels.texels(); ++i) {
+    if (!adaptive.texels.covered[i]) continue;
+    EXPECT_TRUE(adaptive.ao.stdError[i] <= target || adaptive.ao.rays[i] >= 16384u);
+    double d = adaptive.ao.visibility[i] - ref.ao.visibility[i];
+    sum2 += d * d, ++n;
+  }
+  double rms = std::sqrt(sum2 / double(n));
+  std::printf("target-error 0.01: measured RMS %.5f over %zu texels, %llu rays, capped %zu\n", rms, n,
+              (unsigned long long)adaptive.ao.raysCast, adaptive.ao.cappedTexels);
+  EXPECT_LE(rms, target);
+  EXPECT_EQ(adaptive.ao.cappedTexels, 0u);
+  // Adaptive sampling spends rays where they matter: fewer than a fixed count reaching the target everywhere.
+  EXPECT_LT(adaptive.ao.raysCast, n * 2500u);
+}
+
+TEST(MapBake, BitIdenticalForOneAndTwoThreads) {
+  BlockMesh m;
+  addBox(m, {-1, 0, -1}, {1, 2, 1}, false);
+  addQuad(m, {-3, 0, -3}, {0, 0, 6}, {6, 0, 0}, {0.0f, 0.0f, 0.01f, 0.01f});
+  AoBakeResult one, two;
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+    one = bake(m, 64, 128, 1.5f, 0, 2).ao;
+  }
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+    two = bake(m, 64, 128, 1.5f, 0, 2).ao;
+  }
+  ASSERT_EQ(one.visibility.size(), two.visibility.size());
+  EXPECT_EQ(0, std::memcmp(one.visibility.data(), two.visibility.data(), one.visibility.size() * sizeof(float)));
+  EXPECT_EQ(0, std::memcmp(one.stdError.data(), two.stdError.data(), one.stdError.size() * sizeof(float)));
+}
+
+TEST(MapBake, OneSampleAndManySamplesStayInRange) {
+  BlockMesh m;
+  addBox(m, {-1, 0, -1}, {1, 2, 1}, false);
+  for (int samples : {1, 65536}) {
+    Baked b = bake(m, 8, samples, 1.0f);
+    for (size_t i = 0; i < b.texels.texels(); ++i) {
+      ASSERT_TRUE(std::isfinite(b.ao.visibility[i]));
+      ASSERT_GE(b.ao.visibility[i], 0.0f);
+      ASSERT_LE(b.ao.visibility[i], 1.0f);
+    }
+  }
+}
