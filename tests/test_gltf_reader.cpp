@@ -1,0 +1,240 @@
+// glTF input: the Khronos conformance set in ../shared/assets/khronos (skipped when absent), and
+// hand-made files for the cases the set does not cover.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+
+#include "bake/errors.h"
+#include "formats/gltf_reader.h"
+#include "formats/gltf_writer.h"
+#include "gltf_fixtures.h"
+#include "mesh_builders.h"
+
+namespace fs = std::filesystem;
+using namespace aobake;
+using namespace aobake::test;
+
+namespace {
+
+fs::path khronos(const std::string& rel) { return fs::path(AOBAKE_SHARED_DIR) / "assets" / "khronos" / fs::u8path(rel); }
+
+#define SKIP_WITHOUT_SHARED()                                                                 \
+  if (!fs::is_directory(fs::path(AOBAKE_SHARED_DIR) / "assets" / "khronos"))                \
+  GTEST_SKIP() << "../shared/assets is absent"
+
+GltfLoadResult load(const fs::path& p, int uv) {
+  GltfLoadOptions o;
+  o.uvSet = uv;
+  o.requireUv = uv >= 0;
+  return loadGltf(p, o);
+}
+
+std::string loadError(const fs::path& p, int uv) {
+  try {
+    load(p, uv);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Every triangle's winding (counter-clockwise = front) agrees with its shading normals.
+size_t windingAgreement(const BlockMesh& m) {
+  size_t agree = 0;
+  for (const auto& t : m.triangles) {
+    glm::vec3 n = glm::cross(m.positions[t.y] - m.positions[t.x], m.positions[t.z] - m.positions[t.x]);
+    agree += glm::dot(n, m.normals[t.x] + m.normals[t.y] + m.normals[t.z]) > 0;
+  }
+  return agree;
+}
+
+}  // namespace
+
+TEST(KhronosConformance, BoxesWithoutUvsLoadAsGeometryAndFailAsBakeInput) {
+  SKIP_WITHOUT_SHARED();
+  for (const char* f : {"Box/glTF/Box.gltf", "Box/glTF-Binary/Box.glb", "Box/glTF-Embedded/Box.gltf",
+                        "BoxInterleaved/glTF/BoxInterleaved.gltf", "BoxInterleaved/glTF-Binary/BoxInterleaved.glb"}) {
+    SCOPED_TRACE(f);
+    GltfLoadResult r = load(khronos(f), -1);
+    EXPECT_EQ(r.mesh.triangles.size(), 12u);
+    EXPECT_EQ(windingAgreement(r.mesh), 12u);
+    Box3 b = bounds(r.mesh);
+    EXPECT_FLOAT_EQ(b.lo.x, -0.5f);
+    EXPECT_FLOAT_EQ(b.hi.z, 0.5f);
+    std::string e = loadError(khronos(f), 0);
+    EXPECT_NE(e.find("mesh 0 \"Mesh\" primitive 0: TEXCOORD_0 missing"), std::string::npos) << e;
+    EXPECT_NE(e.find(fs::path(f).filename().string()), std::string::npos) << e;
+  }
+}
+
+TEST(KhronosConformance, SceneGraphs) {
+  SKIP_WITHOUT_SHARED();
+  // One mesh placed by two nodes.
+  GltfLoadResult sm = load(khronos("SimpleMeshes/glTF/SimpleMeshes.gltf"), -1);
+  EXPECT_EQ(sm.nodeInstances, 2u);
+  EXPECT_EQ(sm.mesh.triangles.size(), 2u);
+  EXPECT_FLOAT_EQ(bounds(sm.mesh).hi.x, 2.0f);
+  // 13 rotated nodes.
+  GltfLoadResult ot = load(khronos("OrientationTest/glTF/OrientationTest.gltf"), -1);
+  EXPECT_EQ(ot.nodeInstances, 13u);
+  EXPECT_EQ(windingAgreement(ot.mesh), ot.mesh.triangles.size());
+  // EXT_mesh_gpu_instancing: 125 instances of one mesh.
+  GltfLoadResult si = load(khronos("SimpleInstancing/glTF/SimpleInstancing.gltf"), -1);
+  EXPECT_EQ(si.nodeInstances, 125u);
+  EXPECT_EQ(si.mesh.triangles.size(), 125u * 12u);
+  // Only the default scene.
+  GltfLoadResult ms = load(khronos("MultipleScenes/glTF/MultipleScenes.gltf"), -1);
+  EXPECT_EQ(ms.mesh.triangles.size(), 2u);
+  // Negative determinants: winding flipped back so front faces stay front.
+  for (const char* f : {"NegativeScaleTest/glTF/NegativeScaleTest.gltf", "NegativeScaleTest/glTF-Binary/NegativeScaleTest.glb"}) {
+    GltfLoadResult ns = load(khronos(f), -1);
+    EXPECT_EQ(ns.nodeInstances, 11u);
+    EXPECT_EQ(windingAgreement(ns.mesh), ns.mesh.triangles.size()) << f;
+  }
+}
+
+TEST(KhronosConformance, MissingNormalsAreComputed) {
+  SKIP_WITHOUT_SHARED();
+  for (const char* f : {"Triangle/glTF/Triangle.gltf", "TriangleWithoutIndices/glTF/TriangleWithoutIndices.gltf"}) {
+    GltfLoadResult r = load(khronos(f), -1);
+    ASSERT_EQ(r.mesh.triangles.size(), 1u) << f;
+    EXPECT_EQ(r.computedNormals, 1u);
+    for (const auto& n : r.mesh.normals) EXPECT_NEAR(n.z, 1.0f, 1e-6) << f;  // CCW triangle in the z = 0 plane
+  }
+  // Sparse POSITION: three vertices displaced upward; bounds from the accessor's max.
+  GltfLoadResult sp = load(khronos("SimpleSparseAccessor/glTF/SimpleSparseAccessor.gltf"), -1);
+  EXPECT_EQ(sp.mesh.triangles.size(), 12u);
+  Box3 b = bounds(sp.mesh);
+  EXPECT_FLOAT_EQ(b.hi.x, 6.0f);
+  EXPECT_FLOAT_EQ(b.hi.y, 4.0f);
+  EXPECT_EQ(sp.computedNormals, 1u);
+  // Non-uniform scale with one primitive lacking normals.
+  GltfLoadResult tl = load(khronos("TextureLinearInterpolationTest/glTF/TextureLinearInterpolationTest.gltf"), -1);
+  EXPECT_EQ(tl.computedNormals, 1u);
+  EXPECT_EQ(windingAgreement(tl.mesh), tl.mesh.triangles.size());
+  for (const auto& n : tl.mesh.normals) EXPECT_NEAR(glm::length(n), 1.0f, 1e-5);
+}
+
+TEST(KhronosConformance, PrimitiveModes) {
+  SKIP_WITHOUT_SHARED();
+  GltfLoadResult r = load(khronos("MeshPrimitiveModes/glTF/MeshPrimitiveModes.gltf"), -1);
+  EXPECT_EQ(r.skippedPrimitives, 4u);  // POINTS, LINES, LINE_LOOP, LINE_STRIP
+  EXPECT_EQ(r.mesh.triangles.size(), 16u);
+  bool warnedLoop = false;
+  for (const auto& w : r.warnings) warnedLoop |= w.find("LINE_LOOP") != std::string::npos;
+  EXPECT_TRUE(warnedLoop);
+  EXPECT_EQ(windingAgreement(r.mesh), r.mesh.triangles.size());
+}
+
+TEST(KhronosConformance, UvSets) {
+  SKIP_WITHOUT_SHARED();
+  GltfLoadResult uv0 = load(khronos("MultiUVTest/glTF/MultiUVTest.gltf"), 0);
+  GltfLoadResult uv1 = load(khronos("MultiUVTest/glTF/MultiUVTest.gltf"), 1);
+  ASSERT_EQ(uv0.mesh.uvs.size(), uv1.mesh.uvs.size());
+  bool differ = false;
+  for (size_t i = 0; i < uv0.mesh.uvs.size(); ++i) differ |= uv0.mesh.uvs[i] != uv1.mesh.uvs[i];
+  EXPECT_TRUE(differ);
+  std::string e = loadError(khronos("BoxTextured/glTF/BoxTextured.gltf"), 1);
+  EXPECT_NE(e.find("TEXCOORD_1 missing (it has TEXCOORD_0"), std::string::npos) << e;
+  GltfLoadResult bt = load(khronos("BoxTextured/glTF-Binary/BoxTextured.glb"), 0);
+  float umax = 0;
+  for (const auto& u : bt.mesh.uvs) umax = std::max(umax, u.x);
+  EXPECT_GT(umax, 1.0f);  // UVs outside [0,1]: loads; the bake warns
+  // TextureCoordinateTest: textured planes have UVs, the back plane has none.
+  EXPECT_NE(loadError(khronos("TextureCoordinateTest/glTF/TextureCoordinateTest.gltf"), 0).find("\"BackPlaneMesh\""),
+            std::string::npos);
+}
+
+TEST(KhronosConformance, ContainersUrisAndNames) {
+  SKIP_WITHOUT_SHARED();
+  GltfLoadResult spaces = load(khronos("Box With Spaces/glTF/Box With Spaces.gltf"), 0);
+  EXPECT_EQ(spaces.mesh.triangles.size(), 12u);
+  EXPECT_GE(spaces.files.size(), 2u);  // the .gltf and its percent-encoded .bin
+  GltfLoadResult uni = load(khronos("Unicode❤♻Test/glTF/Unicode❤♻Test.gltf"), 0);
+  EXPECT_EQ(uni.mesh.triangles.size(), 2u);
+  EXPECT_EQ(uni.mesh.sources[0].meshName, "Unicode❤♻Mesh");
+  GltfLoadResult two = load(khronos("TwoSidedPlane/glTF/TwoSidedPlane.gltf"), 0);
+  EXPECT_TRUE(two.mesh.doubleSided(0));
+  EXPECT_TRUE(two.mesh.doubleSided(1));
+  GltfLoadResult vc = load(khronos("VertexColorTest/glTF/VertexColorTest.gltf"), 0);
+  EXPECT_EQ(windingAgreement(vc.mesh), vc.mesh.triangles.size());
+}
+
+TEST(KhronosConformance, DuckVariants) {
+  SKIP_WITHOUT_SHARED();
+  GltfLoadResult text = load(khronos("Duck/glTF/Duck.gltf"), 0);
+  GltfLoadResult bin = load(khronos("Duck/glTF-Binary/Duck.glb"), 0);
+  GltfLoadResult quant = load(khronos("Duck/glTF-Quantized/Duck.gltf"), 0);
+  ASSERT_EQ(text.mesh.triangles.size(), 4212u);
+  ASSERT_EQ(bin.mesh.positions.size(), text.mesh.positions.size());
+  ASSERT_EQ(quant.mesh.positions.size(), text.mesh.positions.size());
+  // KHR_mesh_quantization: integer positions dequantized by the node transform, integer UVs by
+  // KHR_texture_transform: equal to the float version within the quantization step.
+  // The quantized file orders its vertices differently: match each vertex to the nearest one in
+  // (position, UV) space.
+  double dp = 0, du = 0;
+  for (size_t i = 0; i < quant.mesh.positions.size(); ++i) {
+    double best = INFINITY;
+    size_t bj = 0;
+    for (size_t j = 0; j < text.mesh.positions.size(); ++j) {
+      glm::vec3 d = quant.mesh.positions[i] - text.mesh.positions[j];
+      glm::vec2 e = quant.mesh.uvs[i] - text.mesh.uvs[j];
+      double dd = glm::dot(d, d) + glm::dot(e, e);
+      if (dd < best) best = dd, bj = j;
+    }
+    dp = std::max(dp, double(glm::length(quant.mesh.positions[i] - text.mesh.positions[bj])));
+    du = std::max(du, double(glm::length(quant.mesh.uvs[i] - text.mesh.uvs[bj])));
+  }
+  EXPECT_LT(dp, 2e-3);
+  EXPECT_LT(du, 2e-3);
+  for (const char* f : {"Duck/glTF-Draco/Duck.gltf", "Box/glTF-Draco/Box.gltf"}) {
+    std::string e = loadError(khronos(f), 0);
+    EXPECT_NE(e.find("KHR_draco_mesh_compression"), std::string::npos) << e;
+    EXPECT_NE(e.find("without mesh compression"), std::string::npos) << e;  // the way out
+  }
+}
+
+// Hand-made files: the loader's own checks.
+TEST(GltfReader, BrokenFilesNameTheFileAndElement) {
+  fs::path d = scratchDir("gltf-broken");
+  for (const auto& c : brokenGltfCases(d)) {
+    SCOPED_TRACE(c.name);
+    std::string e = loadError(c.path, 0);
+    ASSERT_FALSE(e.empty()) << "loaded without error";
+    EXPECT_NE(e.find(c.path.filename().string()), std::string::npos) << e;
+    EXPECT_NE(e.find(c.expect), std::string::npos) << e;
+  }
+}
+
+TEST(GltfReader, DegenerateTrianglesAreSkippedAndCounted) {
+  fs::path d = scratchDir("gltf-degenerate");
+  BlockMesh m;
+  addQuad(m, {0, 0, 0}, {0, 0, 1}, {1, 0, 0});
+  // A zero-area triangle (three collinear points) and one with a repeated index.
+  uint32_t b = uint32_t(m.positions.size());
+  for (glm::vec3 p : {glm::vec3(0, 1, 0), glm::vec3(1, 1, 0), glm::vec3(2, 1, 0)}) {
+    m.positions.push_back(p);
+    m.normals.push_back({0, 1, 0});
+    m.uvs.push_back({0.5f, 0.5f});
+  }
+  m.triangles.push_back({b, b + 1, b + 2});
+  m.triSource.push_back(0);
+  m.triangles.push_back({b, b, b + 1});
+  m.triSource.push_back(0);
+  writeGlb(d / "degenerate.glb", m);
+  GltfLoadResult r = load(d / "degenerate.glb", 0);
+  EXPECT_EQ(r.mesh.triangles.size(), 2u);
+  EXPECT_EQ(r.degenerateTriangles, 2u);
+}
+
+TEST(GltfReader, ExternalBuffersOutsideTheFolderAreRefused) {
+  fs::path d = scratchDir("gltf-external");
+  fs::create_directories(d / "sub");
+  writeGltfWithExternalBuffer(d / "sub" / "block.gltf", "../outside.bin", d / "outside.bin");
+  std::string e = loadError(d / "sub" / "block.gltf", 0);
+  EXPECT_NE(e.find("--allow-external"), std::string::npos) << e;
+  GltfLoadOptions o;
+  o.allowExternal = true;
+  EXPECT_EQ(loadGltf(d / "sub" / "block.gltf", o).mesh.triangles.size(), 2u);
+}
