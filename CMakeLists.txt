@@ -32,8 +32,7 @@ find_package(OpenMesh REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(glm REQUIRED)
 find_package(CLI11 REQUIRED)
-# Debian's OpenImageIOConfig.cmake points at missing paths: use its pkg-config file instead.
-pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+find_package(PNG REQUIRED)
 
 add_definitions(-DAOBAKE_VERSION="${PROJECT_VERSION}")
 

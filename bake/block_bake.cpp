@@ -224,7 +224,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
     img.set("aobake:content", std::string("visibility V = 1 - AO (1 = unoccluded)"));
     writeExr(outDir / fs::u8path(name + ".ao.exr"), img);
     outputs["ao"] = name + ".ao.exr";
-    writePng16Grey(outDir / fs::u8path(name + ".ao.png"), W, H, V, {{"Software", "aobake " AOBAKE_VERSION}});
+    writePng16Grey(outDir / fs::u8path(name + ".ao.png"), W, H, V);
     outputs["aoPng"] = name + ".ao.png";
   }
   writeExr(outDir / fs::u8path(name + ".position.exr"), rgbaImage(P, "block-space position (m); A = coverage"));

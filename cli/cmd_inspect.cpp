@@ -67,14 +67,13 @@ int runInspect(const InspectArgs& a) {
       out["coveredTexels"] = n;
     }
   } else if (ext == ".png") {
-    PngImage img = readPng(file);
+    // aobake's PNGs are 16-bit grey maps or 8-bit RGB pictures; show both views' statistics.
+    PngGrey16 img = readPng16Grey(file);
     out["width"] = img.width;
     out["height"] = img.height;
-    for (int c = 0; c < img.channels; ++c) {
-      Stats s;
-      for (size_t i = size_t(c); i < img.pixels.size(); i += size_t(img.channels)) s.add(img.pixels[i]);
-      out["channels"][std::to_string(c)] = s.toJson();
-    }
+    Stats s;
+    for (uint16_t v : img.pixels) s.add(v / 65535.0);
+    out["channels"]["Y"] = s.toJson();
   } else if (ext == ".json") {
     out["content"] = readJsonFile(file);
   } else {

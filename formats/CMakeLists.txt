@@ -10,5 +10,5 @@ add_library(aobake_formats STATIC
 )
 target_include_directories(aobake_formats PUBLIC ${PROJECT_SOURCE_DIR} /usr/include/stb)
 target_link_libraries(aobake_formats PUBLIC aobake_core nlohmann_json::nlohmann_json OpenEXR::OpenEXR
-  OpenMeshCore PkgConfig::OIIO xxhash)
+  OpenMeshCore PNG::PNG xxhash)
 target_compile_definitions(aobake_formats PUBLIC _USE_MATH_DEFINES)

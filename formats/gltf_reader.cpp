@@ -472,8 +472,8 @@ void Reader::addPrimitive(int node, int mesh, int prim, const glm::dmat4& world)
   if (mode == TINYGLTF_MODE_POINTS || mode == TINYGLTF_MODE_LINE || mode == TINYGLTF_MODE_LINE_LOOP ||
       mode == TINYGLTF_MODE_LINE_STRIP) {
     ++out_.skippedPrimitives;
-    out_.warnings.push_back(ctx + ": mode " + std::string(mode == TINYGLTF_MODE_POINTS ? "POINTS" : "LINES") +
-                            " has no surface; skipped");
+    const char* names[] = {"POINTS", "LINES", "LINE_LOOP", "LINE_STRIP"};
+    out_.warnings.push_back(ctx + ": mode " + names[mode] + " has no surface; skipped");
     return;
   }
   if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN)
@@ -644,8 +644,15 @@ void Reader::checkRequiredExtensions(const std::vector<uint8_t>& bytes) const {
   } else {
     text = std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   }
-  nlohmann::json j = nlohmann::json::parse(text.begin(), text.end(), nullptr, false);
-  if (j.is_discarded() || !j.is_object()) return;
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text.begin(), text.end());
+  } catch (const nlohmann::json::parse_error& e) {
+    std::string what = e.what();
+    auto at = what.find("parse error");
+    fail(name_ + ": invalid JSON: " + (at == std::string::npos ? what : what.substr(at)));
+  }
+  if (!j.is_object()) fail(name_ + ": invalid glTF: the JSON is not an object");
   auto it = j.find("extensionsRequired");
   if (it == j.end() || !it->is_array()) return;
   for (const auto& e : *it)

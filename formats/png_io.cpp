@@ -1,9 +1,10 @@
 #include "formats/png_io.h"
 
+#include <png.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <OpenImageIO/imageio.h>
+#include <cstring>
 
 #include "bake/errors.h"
 #include "formats/file_util.h"
@@ -13,48 +14,66 @@ namespace fs = std::filesystem;
 namespace aobake {
 namespace {
 
-void writeWithOiio(const fs::path& target, const OIIO::ImageSpec& spec, const void* data) {
+void writeImage(const fs::path& target, png_image& img, const void* data) {
   writeAtomically(target, [&](const fs::path& tmp) {
-    auto out = OIIO::ImageOutput::create("png");
-    if (!out) throw OutputError(pathString(target) + ": OpenImageIO has no PNG writer");
-    if (!out->open(tmp.string(), spec) || !out->write_image(spec.format, data) || !out->close())
-      throw OutputError(pathString(target) + ": cannot write PNG: " + out->geterror());
+    if (!png_image_write_to_file(&img, tmp.c_str(), 0, data, 0, nullptr))
+      throw OutputError(pathString(target) + ": cannot write PNG: " + img.message);
   });
+}
+
+template <class T>
+std::vector<T> readImage(const fs::path& file, uint32_t format, int& w, int& h) {
+  png_image img;
+  std::memset(&img, 0, sizeof img);
+  img.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&img, file.c_str()))
+    throw InputError(pathString(file) + ": cannot read PNG: " + img.message);
+  img.format = format;
+  std::vector<T> px(PNG_IMAGE_SIZE(img) / sizeof(T));
+  if (!png_image_finish_read(&img, nullptr, px.data(), 0, nullptr)) {
+    png_image_free(&img);
+    throw InputError(pathString(file) + ": cannot read PNG: " + img.message);
+  }
+  w = int(img.width), h = int(img.height);
+  return px;
 }
 
 }  // namespace
 
-void writePng16Grey(const fs::path& target, int w, int h, const std::vector<float>& values,
-                    const std::vector<std::pair<std::string, std::string>>& text) {
+void writePng16Grey(const fs::path& target, int w, int h, const std::vector<float>& values) {
   std::vector<uint16_t> px(size_t(w) * h);
   for (size_t i = 0; i < px.size(); ++i) {
     float v = values[i];
     v = std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 0.0f;
     px[i] = uint16_t(std::lround(v * 65535.0f));
   }
-  OIIO::ImageSpec spec(w, h, 1, OIIO::TypeDesc::UINT16);
-  // AO is data, not colour: glTF's occlusionTexture is read linearly.
-  spec.attribute("oiio:ColorSpace", "Linear");
-  for (const auto& [k, v] : text) spec.attribute(k, v);
-  writeWithOiio(target, spec, px.data());
+  png_image img;
+  std::memset(&img, 0, sizeof img);
+  img.version = PNG_IMAGE_VERSION;
+  img.width = png_uint_32(w), img.height = png_uint_32(h);
+  img.format = PNG_FORMAT_LINEAR_Y;  // 16-bit, linear
+  writeImage(target, img, px.data());
 }
 
 void writePng8Rgb(const fs::path& target, int w, int h, const std::vector<uint8_t>& rgb) {
-  OIIO::ImageSpec spec(w, h, 3, OIIO::TypeDesc::UINT8);
-  spec.attribute("oiio:ColorSpace", "sRGB");
-  writeWithOiio(target, spec, rgb.data());
+  png_image img;
+  std::memset(&img, 0, sizeof img);
+  img.version = PNG_IMAGE_VERSION;
+  img.width = png_uint_32(w), img.height = png_uint_32(h);
+  img.format = PNG_FORMAT_RGB;  // 8-bit, sRGB
+  writeImage(target, img, rgb.data());
 }
 
-PngImage readPng(const fs::path& file) {
-  auto in = OIIO::ImageInput::open(file.string());
-  if (!in) throw InputError(pathString(file) + ": cannot read image: " + OIIO::geterror());
-  const OIIO::ImageSpec& spec = in->spec();
-  PngImage img;
-  img.width = spec.width, img.height = spec.height, img.channels = spec.nchannels;
-  img.pixels.resize(size_t(img.width) * img.height * img.channels);
-  if (!in->read_image(0, 0, 0, img.channels, OIIO::TypeDesc::FLOAT, img.pixels.data()))
-    throw InputError(pathString(file) + ": cannot read image: " + in->geterror());
-  return img;
+PngGrey16 readPng16Grey(const fs::path& file) {
+  PngGrey16 r;
+  r.pixels = readImage<uint16_t>(file, PNG_FORMAT_LINEAR_Y, r.width, r.height);
+  return r;
+}
+
+PngRgb8 readPng8Rgb(const fs::path& file) {
+  PngRgb8 r;
+  r.pixels = readImage<uint8_t>(file, PNG_FORMAT_RGB, r.width, r.height);
+  return r;
 }
 
 }  // namespace aobake

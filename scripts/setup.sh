@@ -9,7 +9,7 @@ PACKAGES=(
   cmake ninja-build g++ pkg-config python3
   libembree-dev libtbb-dev libopenmesh-dev libopenimageio-dev openimageio-tools libopenexr-dev
   libtinygltf-dev libstb-dev libglm-dev libcli11-dev nlohmann-json3-dev libxxhash-dev
-  libgtest-dev libbenchmark-dev
+  libpng-dev libgtest-dev libbenchmark-dev
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -1,0 +1,171 @@
+// `aobake bake` end to end: exit codes, messages, nothing lost on failure, determinism across thread
+// counts, up-to-date skipping, the outputs' channels and headers.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_runner.h"
+#include "formats/exr_io.h"
+#include "formats/gltf_writer.h"
+#include "gltf_fixtures.h"
+#include "mesh_builders.h"
+
+namespace fs = std::filesystem;
+using namespace aobake;
+using namespace aobake::test;
+
+namespace {
+
+// A floor against a wall, in one block with clean UVs.
+void writeCornerBlock(const fs::path& p) {
+  BlockMesh m;
+  addQuad(m, {0, 0, -1}, {0, 0, 2}, {2, 0, 0}, {0.02f, 0.02f, 0.48f, 0.98f});
+  addQuad(m, {0, 0, -1}, {0, 1, 0}, {0, 0, 2}, {0.52f, 0.02f, 0.98f, 0.98f});
+  writeGlb(p, m);
+}
+
+size_t countFiles(const fs::path& d) {
+  size_t n = 0;
+  for (auto& e : fs::directory_iterator(d)) n += e.is_regular_file();
+  return n;
+}
+
+}  // namespace
+
+TEST(CliBake, BrokenInputsExitThreeWithOneMessageAndReplaceNothing) {
+  fs::path d = scratchDir("cli-broken");
+  fs::path out = d / "out";
+  fs::create_directories(out);
+  for (const auto& c : brokenGltfCases(d)) {
+    SCOPED_TRACE(c.name);
+    // A good output from an earlier run must survive the failed one.
+    std::string stem = c.path.stem().string();
+    writeText(out / (stem + ".ao.exr"), "GOOD");
+    size_t before = countFiles(out);
+    RunResult r = runAobake("bake " + q(c.path) + " -o " + q(out) + " -q");
+    EXPECT_EQ(r.code, 3) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(c.path.filename().string()), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << r.err;
+    EXPECT_EQ(readAll(out / (stem + ".ao.exr")), "GOOD");
+    EXPECT_EQ(countFiles(out), before);
+  }
+}
+
+TEST(CliBake, UsageErrorsExitTwo) {
+  EXPECT_EQ(runAobake("bake").code, 2);
+  EXPECT_EQ(runAobake("bake x.glb").code, 2);  // no -o
+  EXPECT_EQ(runAobake("bake x.glb -o d --distance -1").code, 2);
+  EXPECT_EQ(runAobake("bake x.glb -o d --samples 4 --target-error 0.01").code, 2);
+  EXPECT_EQ(runAobake("frobnicate").code, 2);
+  RunResult h = runAobake("help bake");
+  EXPECT_EQ(h.code, 0);
+  EXPECT_NE(h.out.find("Example:"), std::string::npos);
+  EXPECT_NE(h.out.find("--resolution"), std::string::npos);
+  RunResult top = runAobake("--help");
+  EXPECT_EQ(top.code, 0);
+  EXPECT_NE(top.out.find("Exit codes"), std::string::npos);
+}
+
+TEST(CliBake, MissingInputFileIsBadInput) {
+  fs::path d = scratchDir("cli-missing");
+  RunResult r = runAobake("bake " + q(d / "nope.glb") + " -o " + q(d / "out"));
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find("nope.glb"), std::string::npos);
+}
+
+TEST(CliBake, PixelsAreBitIdenticalForOneAndTwoThreads) {
+  fs::path d = scratchDir("cli-threads");
+  writeCornerBlock(d / "corner.glb");
+  for (int t : {1, 2}) {
+    RunResult r = runAobake("bake " + q(d / "corner.glb") + " -o " + q(d / ("t" + std::to_string(t))) +
+                            " --resolution 64 --samples 64 --ss 2 --error-map -q --threads " + std::to_string(t));
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  for (const char* f : {"corner.ao.exr", "corner.position.exr", "corner.normal.exr", "corner.error.exr"}) {
+    ExrImage a = readExr(d / "t1" / f), b = readExr(d / "t2" / f);
+    ASSERT_EQ(a.channels, b.channels) << f;
+    for (size_t c = 0; c < a.planes.size(); ++c)
+      EXPECT_EQ(0, std::memcmp(a.planes[c].data(), b.planes[c].data(), a.planes[c].size() * 4)) << f << " " << a.channels[c];
+    // Headers differ only in the command line.
+    for (const auto& at : a.attributes) {
+      if (at.name == "aobake:command") continue;
+      const ExrAttribute* other = b.attribute(at.name);
+      ASSERT_NE(other, nullptr) << at.name;
+      EXPECT_EQ(formatExrValue(at.value), formatExrValue(other->value)) << at.name;
+    }
+  }
+  EXPECT_EQ(readAll(d / "t1" / "corner.ao.png"), readAll(d / "t2" / "corner.ao.png"));
+}
+
+TEST(CliBake, OutputsHaveTheDocumentedChannelsHeadersAndReport) {
+  fs::path d = scratchDir("cli-outputs");
+  writeCornerBlock(d / "corner.glb");
+  RunResult r = runAobake("bake " + q(d / "corner.glb") + " -o " + q(d / "out") + " --resolution 64 --samples 32 --json -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j.size(), 1u);
+  EXPECT_EQ(j[0]["status"], "baked");
+  ExrImage ao = readExr(d / "out" / "corner.ao.exr");
+  EXPECT_EQ(ao.channels, std::vector<std::string>{"Y"});
+  EXPECT_EQ(ao.width, 64);
+  ASSERT_NE(ao.attribute("aobake:command"), nullptr);
+  EXPECT_NE(std::get<std::string>(ao.attribute("aobake:command")->value).find("--resolution 64"), std::string::npos);
+  EXPECT_NE(ao.attribute("aobake:version"), nullptr);
+  EXPECT_EQ(std::get<int>(ao.attribute("aobake:samples")->value), 32);
+  EXPECT_EQ(std::get<float>(ao.attribute("aobake:distance")->value), 1.0f);
+  ExrImage pos = readExr(d / "out" / "corner.position.exr");
+  EXPECT_EQ(pos.channels.size(), 4u);
+  const auto& A = *pos.plane("A");
+  const auto& V = ao.planes[0];
+  size_t covered = 0;
+  for (size_t i = 0; i < A.size(); ++i) {
+    ASSERT_TRUE(std::isfinite(V[i]));
+    ASSERT_GE(V[i], 0.0f);
+    ASSERT_LE(V[i], 1.0f);
+    covered += A[i] == 1.0f;
+  }
+  nlohmann::json rep = nlohmann::json::parse(readAll(d / "out" / "corner.bake.json"));
+  EXPECT_EQ(rep["texels"]["covered"].get<size_t>(), covered);
+  EXPECT_EQ(rep["parameters"]["samples"], 32);
+  EXPECT_EQ(rep["ao"]["raysCast"].get<size_t>(), covered * 32);
+  EXPECT_EQ(rep["outputs"]["ao"], "corner.ao.exr");
+  EXPECT_FALSE(rep["inputHash"].get<std::string>().empty());
+  // No temporary files are left behind.
+  for (auto& e : fs::directory_iterator(d / "out")) EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos);
+}
+
+TEST(CliBake, UpToDateOutputsAreSkippedUnlessForcedOrChanged) {
+  fs::path d = scratchDir("cli-uptodate");
+  writeCornerBlock(d / "corner.glb");
+  std::string base = "bake " + q(d / "corner.glb") + " -o " + q(d / "out") + " --resolution 32 --samples 16";
+  ASSERT_EQ(runAobake(base).code, 0);
+  auto t0 = fs::last_write_time(d / "out" / "corner.ao.exr");
+  RunResult again = runAobake(base);
+  EXPECT_EQ(again.code, 0);
+  EXPECT_NE(again.err.find("up to date"), std::string::npos) << again.err;
+  EXPECT_EQ(fs::last_write_time(d / "out" / "corner.ao.exr"), t0);
+  RunResult changed = runAobake(base + " --seed 3");  // other parameters: baked again
+  EXPECT_EQ(changed.err.find("up to date"), std::string::npos) << changed.err;
+  RunResult forced = runAobake(base + " --seed 3 --force");
+  EXPECT_EQ(forced.err.find("up to date"), std::string::npos) << forced.err;
+  // A changed input is baked again.
+  BlockMesh m;
+  addQuad(m, {0, 0, 0}, {0, 0, 1}, {1, 0, 0});
+  writeGlb(d / "corner.glb", m);
+  RunResult edited = runAobake(base + " --seed 3");
+  EXPECT_EQ(edited.err.find("up to date"), std::string::npos) << edited.err;
+}
+
+TEST(CliBake, OneBadBlockDoesNotStopTheOthers) {
+  fs::path d = scratchDir("cli-mixed");
+  writeCornerBlock(d / "good.glb");
+  writeText(d / "bad.gltf", "{");
+  RunResult r = runAobake("bake " + q(d / "bad.gltf") + " " + q(d / "good.glb") + " -o " + q(d / "out") + " --resolution 16 --samples 8 -q");
+  EXPECT_EQ(r.code, 3);
+  EXPECT_TRUE(fs::exists(d / "out" / "good.ao.exr"));
+  EXPECT_FALSE(fs::exists(d / "out" / "bad.ao.exr"));
+}
