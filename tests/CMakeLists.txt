@@ -20,3 +20,12 @@ aobake_test(test_texel_raster)
 aobake_test(test_map_bake)
 aobake_test(test_gltf_reader)
 aobake_test(test_cli_bake)
+
+# Benchmarks: print figures, not run by ctest.
+if(AOBAKE_BENCHMARKS)
+  function(aobake_bench name)
+    add_executable(${name} ${name}.cpp)
+    target_link_libraries(${name} PRIVATE aobake_pipeline)
+  endfunction()
+  aobake_bench(bench_map_bake)
+endif()
