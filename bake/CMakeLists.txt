@@ -1,6 +1,7 @@
 # aobake_core: the parts an engine can embed (no Embree): sampling, T_clip, gutter, grids, compositing.
 add_library(aobake_core STATIC
   tclip.cpp
+  ao_grid.cpp
   gutter.cpp
   progress.cpp
   memory_budget.cpp
@@ -13,6 +14,7 @@ add_library(aobake_bake STATIC
   ray_scene.cpp
   texel_raster.cpp
   ao_bake.cpp
+  grid_bake.cpp
 )
 target_link_libraries(aobake_bake PUBLIC aobake_core embree TBB::tbb)
 

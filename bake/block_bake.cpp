@@ -8,6 +8,7 @@
 
 #include "bake/ao_bake.h"
 #include "bake/errors.h"
+#include "bake/grid_bake.h"
 #include "bake/gutter.h"
 #include "bake/memory_budget.h"
 #include "bake/ray_scene.h"
@@ -16,6 +17,7 @@
 #include "formats/exr_io.h"
 #include "formats/file_util.h"
 #include "formats/gltf_reader.h"
+#include "formats/grid_file.h"
 #include "formats/png_io.h"
 
 namespace fs = std::filesystem;
@@ -41,6 +43,12 @@ json bakeParameters(const BakeOptions& o) {
   p["ignoreBackfaces"] = o.ignoreBackfaces;
   p["errorMap"] = o.errorMap;
   p["seed"] = o.seed;
+  if (o.grid) {
+    p["grid"] = {{"points", o.gridPoints}, {"samples", o.gridSamples}, {"direction", o.gridDirection}};
+    if (std::isinf(o.distance)) p["grid"]["margin"] = o.gridMargin;
+  } else {
+    p["grid"] = false;
+  }
   p["aobakeVersion"] = AOBAKE_VERSION;
   return p;
 }
@@ -53,7 +61,8 @@ size_t estimateBakeBytes(size_t triangles, size_t vertices, const BakeOptions& o
   size_t gutter = texels * (4 + 8 + 4 + 4 + 1);   // sources and the distance transform's planes
   size_t exr = texels * 4 * 4 * 2;                // the largest image (RGBA float) and its plane copies
   size_t scene = triangles * 120 + vertices * 40;  // Embree BVH and our per-triangle arrays
-  return raster + ao + gutter + exr + scene;
+  size_t grid = o.grid ? size_t(o.gridPoints) * o.gridPoints * o.gridPoints * (4 + 4 + 12 + 1 + 1 + 40) : 0;
+  return raster + ao + gutter + exr + scene + grid;
 }
 
 namespace {
@@ -68,6 +77,12 @@ void validate(const BakeOptions& o) {
   if (o.supersample < 1 || o.supersample > 16) throw InputError("--ss must be in 1..16");
   if (o.gutter < -1 || o.gutter > 4096) throw InputError("--gutter must be in 0..4096");
   if (o.uvSet < 0 || o.uvSet > 31) throw InputError("--uv must be in 0..31");
+  if (o.grid) {
+    if (o.gridPoints < 2 || o.gridPoints > 1024) throw InputError("--grid must be in 2..1024");
+    if (o.gridSamples < 1 || o.gridSamples > (1 << 24)) throw InputError("--grid-samples must be in 1..16777216");
+    // Negative margins shrink the grid inside the block's box (its border then lies in the geometry).
+    if (!(o.gridMargin > -0.45f) || !std::isfinite(o.gridMargin)) throw InputError("--grid-margin must be > -0.45");
+  }
 }
 
 // The common header of every EXR a bake writes.
@@ -184,6 +199,23 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
     warn(pathString(input) + ": " + std::to_string(baked.cappedTexels) + " texels reached --max-samples " +
              std::to_string(o.maxSamples) + " above the target error", warnings);
 
+  // Grid: traced before anything is written, so a grid that cannot be made leaves the outputs untouched.
+  GridBakeResult grid;
+  if (o.grid) {
+    GridBakeOptions go;
+    go.points = o.gridPoints;
+    go.samples = o.gridSamples;
+    go.distance = o.distance;
+    go.margin = o.gridMargin;
+    go.direction = o.gridDirection;
+    go.seed = o.seed;
+    try {
+      grid = bakeGrid(scene, go, progress);
+    } catch (const InputError& e) {
+      throw InputError(pathString(input) + ": " + e.what());
+    }
+  }
+
   // Gutter, applied to every map so assembled maps inherit it.
   const int G = o.gutter < 0 ? defaultGutter(o.resolution) : o.gutter;
   std::vector<int32_t> src = gutterSources(texels.covered, o.resolution, o.resolution, G);
@@ -244,6 +276,15 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
     outputs["error"] = name + ".error.exr";
   }
 
+  if (o.grid) {
+    ExrImage common;
+    addCommonAttributes(common, o, name, inputHash);
+    common.set("aobake:gridPoints", o.gridPoints);
+    if (std::isinf(o.distance)) common.set("aobake:gridMargin", o.gridMargin);
+    writeGridFile(outDir / fs::u8path(name + ".grid.exr"), grid.grid, common.attributes);
+    outputs["grid"] = name + ".grid.exr";
+  }
+
   // The report, written last: it is the record that the outputs above are complete.
   double minV = 1, sumV = 0;
   for (size_t i = 0; i < N; ++i)
@@ -283,6 +324,18 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
                {"insideTexels", baked.insideTexels},
                {"meanV", texels.coveredTexels ? sumV / double(texels.coveredTexels) : 1.0},
                {"minV", minV}};
+  if (o.grid) {
+    const AoGrid& g = grid.grid;
+    rep["grid"] = {{"resolution", {g.res.x, g.res.y, g.res.z}},
+                   {"bounds", {{"min", {g.bounds.lo.x, g.bounds.lo.y, g.bounds.lo.z}}, {"max", {g.bounds.hi.x, g.bounds.hi.y, g.bounds.hi.z}}}},
+                   {"direction", g.hasDirection},
+                   {"raysPerPoint", g.raysPerPoint},
+                   {"rays", grid.rays},
+                   {"seconds", grid.seconds},
+                   {"raysPerSecond", grid.seconds > 0 ? double(grid.rays) / grid.seconds : 0.0},
+                   {"Am", g.Am},
+                   {"interiorFilled", grid.interiorFilled}};
+  }
   rep["warnings"] = warnings;
   rep["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   writeTextAtomically(jsonPath, rep.dump(2) + "\n");

@@ -31,6 +31,12 @@ struct BakeOptions {
   uint64_t seed = 0;           // sampling seed
   bool force = false;          // bake even when the outputs are up to date
   bool allowExternal = false;  // accept glTF buffer URIs outside the asset's folder
+  // AO grid (DESIGN.md 3.4)
+  bool grid = true;            // write NAME.grid.exr
+  int gridPoints = 32;         // points along the grid box's longest axis
+  int gridSamples = 1024;      // full-sphere rays per grid point
+  bool gridDirection = true;   // store the average occluded direction (X, Y, Z)
+  float gridMargin = 0.5f;     // with distance = inf: box growth per side, relative to the block's size
   std::string commandLine;     // recorded in every output's header
 };
 

@@ -21,7 +21,7 @@ struct BakeArgs {
   std::string outDir;
   std::string distance = "1.0";
   int threads = 0;
-  bool json = false, quiet = false;
+  bool json = false, quiet = false, noGrid = false, noDirection = false;
   BakeOptions opt;
 };
 
@@ -29,6 +29,8 @@ int runBake(BakeArgs& a, const Context& ctx) {
   setThreads(a.threads);
   a.opt.distance = parseDistance(a.distance);
   a.opt.commandLine = ctx.commandLine;
+  a.opt.grid = !a.noGrid;
+  a.opt.gridDirection = !a.noDirection;
   Terminal term(a.quiet);
   std::set<std::string> names;
   for (const auto& in : a.inputs) {
@@ -82,7 +84,8 @@ Runner addBakeCommand(CLI::App& app) {
   c->footer(
       "\nOutputs per block NAME (the input's file stem) in DIR: NAME.ao.exr (V = 1 - AO, channel Y),\n"
       "NAME.ao.png (16-bit grey), NAME.position.exr and NAME.normal.exr (block space RGB, coverage in A),\n"
-      "NAME.error.exr (with --error-map) and NAME.bake.json (parameters and figures).\n"
+      "NAME.error.exr (with --error-map), NAME.grid.exr (the AO grid, unless --no-grid) and\n"
+      "NAME.bake.json (parameters and figures).\n"
       "Blocks whose outputs are up to date (same input hash and parameters) are skipped.\n\n"
       "Example:\n  aobake bake samples/kit/*.glb -o out/kit --resolution 512 --samples 256 --distance 1.0\n");
   c->add_option("inputs", a->inputs, "glTF building blocks (.gltf or .glb)")->required();
@@ -103,6 +106,14 @@ Runner addBakeCommand(CLI::App& app) {
   c->add_option("--seed", a->opt.seed, "Sampling seed")->default_val(d.seed);
   c->add_flag("--force", a->opt.force, "Bake even when the outputs are up to date");
   c->add_flag("--allow-external", a->opt.allowExternal, "Read glTF buffers outside the asset's folder");
+  c->add_flag("--no-grid", a->noGrid, "Do not bake the AO grid (NAME.grid.exr)");
+  c->add_option("--grid", a->opt.gridPoints, "Grid points along the grid box's longest axis (others in proportion, >= 2)")
+      ->default_val(d.gridPoints);
+  c->add_option("--grid-samples", a->opt.gridSamples, "Full-sphere rays per grid point")->default_val(d.gridSamples);
+  c->add_flag("--no-direction", a->noDirection, "Grids without the average occluded direction (channel A only)");
+  c->add_option("--grid-margin", a->opt.gridMargin,
+                "With --distance inf: grid box growth per side, relative to the block's largest extent")
+      ->default_val(d.gridMargin);
   c->add_flag("--json", a->json, "Print the reports as JSON on stdout");
   c->add_flag("-q,--quiet", a->quiet, "Print errors only");
   return [a](const Context& ctx) { return runBake(*a, ctx); };

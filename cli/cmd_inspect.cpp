@@ -11,6 +11,7 @@
 #include "formats/bake_report.h"
 #include "formats/exr_io.h"
 #include "formats/file_util.h"
+#include "formats/grid_file.h"
 #include "formats/png_io.h"
 
 namespace fs = std::filesystem;
@@ -50,7 +51,8 @@ int runInspect(const InspectArgs& a) {
     nlohmann::json attrs;
     for (const auto& at : img.attributes) attrs[at.name] = formatExrValue(at.value);
     out["attributes"] = attrs;
-    const std::vector<float>* cov = img.plane("A");
+    // Position and normal maps carry coverage in A (a grid's A is its occlusion).
+    const std::vector<float>* cov = img.plane("R") ? img.plane("A") : nullptr;
     for (size_t c = 0; c < img.channels.size(); ++c) {
       Stats all, covered;
       for (size_t i = 0; i < img.planes[c].size(); ++i) {
@@ -60,6 +62,30 @@ int runInspect(const InspectArgs& a) {
       nlohmann::json cs = all.toJson();
       if (cov && img.channels[c] != "A") cs["covered"] = covered.toJson();
       out["channels"][img.channels[c]] = cs;
+    }
+    if (img.attribute("aobake:resolution")) {
+      // An AO grid: its metadata, validated by the grid reader, and per-z-slice statistics.
+      GridFile gf = readGridFile(file);
+      const AoGrid& g = gf.grid;
+      nlohmann::json gj;
+      gj["resolution"] = {g.res.x, g.res.y, g.res.z};
+      gj["bounds"] = {{"min", {g.bounds.lo.x, g.bounds.lo.y, g.bounds.lo.z}}, {"max", {g.bounds.hi.x, g.bounds.hi.y, g.bounds.hi.z}}};
+      gj["distance"] = distanceToJson(g.distance);
+      gj["Am"] = g.Am;
+      gj["raysPerPoint"] = g.raysPerPoint;
+      gj["direction"] = g.hasDirection;
+      Stats all;
+      size_t occluded = 0;
+      for (float v : g.A) all.add(v), occluded += v > 0;
+      gj["A"] = all.toJson();
+      gj["occludedPoints"] = occluded;
+      for (int k = 0; k < g.res.z; ++k) {
+        Stats s;
+        for (int j = 0; j < g.res.y; ++j)
+          for (int i = 0; i < g.res.x; ++i) s.add(g.A[g.index(i, j, k)]);
+        gj["slices"].push_back({{"k", k}, {"maxA", s.max}, {"meanA", s.n ? s.sum / double(s.n) : 0.0}});
+      }
+      out["grid"] = gj;
     }
     if (cov) {
       size_t n = 0;
@@ -103,6 +129,20 @@ int runInspect(const InspectArgs& a) {
     }
   }
   if (out.contains("coveredTexels")) std::printf("covered texels: %zu\n", out["coveredTexels"].get<size_t>());
+  if (out.contains("grid")) {
+    const auto& g = out["grid"];
+    std::printf("AO grid: %d x %d x %d points, bounds %s, distance %s, Am %.6g, %d rays per point, %s\n",
+                g["resolution"][0].get<int>(), g["resolution"][1].get<int>(), g["resolution"][2].get<int>(),
+                g["bounds"].dump().c_str(), g["distance"].dump().c_str(), g["Am"].get<double>(),
+                g["raysPerPoint"].get<int>(), g["direction"].get<bool>() ? "with direction" : "without direction");
+    std::printf("  A: min %.6g max %.6g mean %.6g, %zu of %zu points occluded\n", g["A"]["min"].get<double>(),
+                g["A"]["max"].get<double>(), g["A"]["mean"].get<double>(), g["occludedPoints"].get<size_t>(),
+                size_t(g["resolution"][0].get<int>()) * g["resolution"][1].get<int>() * g["resolution"][2].get<int>());
+    std::printf("  z slices (k: max A / mean A):");
+    for (const auto& sl : g["slices"])
+      std::printf(" %d: %.3f/%.3f", sl["k"].get<int>(), sl["maxA"].get<double>(), sl["meanA"].get<double>());
+    std::printf("\n");
+  }
   if (out.contains("content")) std::printf("%s\n", out["content"].dump(2).c_str());
   return 0;
 }

@@ -17,6 +17,7 @@ using Runner = std::function<int(const Context&)>;
 
 Runner addBakeCommand(CLI::App& app);
 Runner addInspectCommand(CLI::App& app);
+Runner addTclipCommand(CLI::App& app);
 
 // "inf" (any case) or a positive number.
 float parseDistance(const std::string& s);

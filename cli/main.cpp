@@ -82,6 +82,7 @@ int main(int argc, char** argv) {
     commands.emplace_back(subs[before], std::move(r));
   };
   add(&cli::addBakeCommand);
+  add(&cli::addTclipCommand);
   add(&cli::addInspectCommand);
 
   std::string helpTopic;

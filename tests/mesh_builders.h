@@ -72,6 +72,26 @@ inline void addBox(BlockMesh& m, glm::vec3 lo, glm::vec3 hi, bool inward) {
   }
 }
 
+// A closed UV sphere (outward), `seg` segments around y and `rings` rings, UVs = (longitude, latitude).
+inline void addSphere(BlockMesh& m, glm::vec3 c, float r, int seg, int rings) {
+  uint32_t src = addSource(m);
+  uint32_t base = uint32_t(m.positions.size());
+  for (int j = 0; j <= rings; ++j)
+    for (int i = 0; i <= seg; ++i) {
+      float th = float(M_PI) * j / rings, ph = 2.0f * float(M_PI) * i / seg;
+      glm::vec3 n(std::sin(th) * std::cos(ph), std::cos(th), -std::sin(th) * std::sin(ph));
+      m.positions.push_back(c + r * n);
+      m.normals.push_back(n);
+      m.uvs.emplace_back(float(i) / seg, float(j) / rings);
+    }
+  for (int j = 0; j < rings; ++j)
+    for (int i = 0; i < seg; ++i) {
+      uint32_t a = base + j * (seg + 1) + i, b = a + 1, cc = a + seg + 1, d = cc + 1;
+      if (j != 0) m.triangles.emplace_back(a, cc, b), m.triSource.push_back(src);
+      if (j != rings - 1) m.triangles.emplace_back(b, cc, d), m.triSource.push_back(src);
+    }
+}
+
 inline void transformMesh(BlockMesh& m, float scale, glm::vec3 offset = glm::vec3(0)) {
   for (auto& p : m.positions) p = p * scale + offset;
 }

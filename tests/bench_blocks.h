@@ -1,0 +1,40 @@
+// Benchmark blocks: a bumpy heightfield terrain tile of 2 x n^2 triangles with planar, non-overlapping
+// UVs (n = 230: 105,800 triangles).
+#pragma once
+
+#include <cmath>
+
+#include "bake/block_mesh.h"
+
+namespace aobake {
+
+inline BlockMesh terrain(int n) {
+  BlockMesh m;
+  PrimitiveSource s;
+  s.mesh = 0, s.primitive = 0;
+  m.sources.push_back(s);
+  const float size = 4.0f;
+  auto height = [](float x, float z) {
+    return 0.15f * std::sin(3.1f * x) * std::cos(2.3f * z) + 0.05f * std::sin(11.0f * x + 4.0f * z);
+  };
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      float u = float(i) / n, v = float(j) / n;
+      float x = (u - 0.5f) * size, z = (v - 0.5f) * size;
+      m.positions.emplace_back(x, height(x, z), z);
+      const float e = 1e-3f;
+      glm::vec3 dx(2 * e, height(x + e, z) - height(x - e, z), 0), dz(0, height(x, z + e) - height(x, z - e), 2 * e);
+      m.normals.push_back(glm::normalize(glm::cross(dz, dx)));
+      m.uvs.emplace_back(0.01f + 0.98f * u, 0.01f + 0.98f * v);
+    }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+      // Counter-clockwise seen from +y: (a, c, d) and (a, d, b).
+      m.triangles.emplace_back(a, c, d), m.triSource.push_back(0);
+      m.triangles.emplace_back(a, d, b), m.triSource.push_back(0);
+    }
+  return m;
+}
+
+}  // namespace aobake

@@ -1,0 +1,68 @@
+// `aobake tclip` and `aobake inspect` end to end.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <sstream>
+
+#include "bake/tclip.h"
+#include "cli_runner.h"
+#include "formats/exr_io.h"
+#include "formats/gltf_writer.h"
+#include "mesh_builders.h"
+
+namespace fs = std::filesystem;
+using namespace aobake;
+using namespace aobake::test;
+
+TEST(CliTclip, WritesTheTableWithItsAxesAndError) {
+  fs::path d = scratchDir("cli-tclip");
+  RunResult r = runAobake("tclip -o " + q(d / "t.exr") + " --size 32");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("worst bilinear-interpolation error"), std::string::npos) << r.out;
+  ExrImage img = readExr(d / "t.exr");
+  ASSERT_EQ(img.width, 32);
+  ASSERT_EQ(img.channels.size(), 1u);
+  EXPECT_NE(img.attribute("aobake:xAxis"), nullptr);
+  EXPECT_NE(img.attribute("aobake:yAxis"), nullptr);
+  const auto& t = img.planes[0];
+  // Texel centres on the end points: x = 0 is c = -1, x = 31 is c = 1; y = 0 is A = 0, y = 31 is A = 1.
+  EXPECT_EQ(t[0], 0.0f);
+  EXPECT_EQ(t[31 * 32 + 31], 1.0f);
+  EXPECT_FLOAT_EQ(t[31 * 32 + 0], 1.0f);
+  EXPECT_FLOAT_EQ(t[(31 / 2) * 32 + 31], tclipf(1.0f, 15.0f / 31.0f));
+}
+
+TEST(CliTclip, NumericMethodPrintsErrorFallingWithPoints) {
+  fs::path d = scratchDir("cli-tclip-numeric");
+  RunResult r = runAobake("tclip -o " + q(d / "n.exr") + " --method numeric --points 16384");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::istringstream in(r.out);
+  std::string line;
+  std::vector<std::pair<int, double>> rows;
+  while (std::getline(in, line)) {
+    int pts;
+    double err, sec;
+    if (std::sscanf(line.c_str(), " %d %lf %lf", &pts, &err, &sec) == 3) rows.push_back({pts, err});
+  }
+  ASSERT_EQ(rows.size(), 4u) << r.out;  // 256, 1024, 4096, 16384
+  EXPECT_EQ(rows.back().first, 16384);
+  EXPECT_LT(rows.back().second, rows.front().second / 4);
+  EXPECT_EQ(runAobake("tclip -o " + q(d / "x.exr") + " --method magic").code, 2);
+}
+
+TEST(CliInspect, ShowsGridsMapsAndReports) {
+  fs::path d = scratchDir("cli-inspect");
+  BlockMesh m;
+  addBox(m, {-1, 0, -1}, {1, 2, 1}, false);
+  writeGlb(d / "box.glb", m);
+  ASSERT_EQ(runAobake("bake " + q(d / "box.glb") + " -o " + q(d / "out") + " --resolution 32 --samples 8 --grid 8 --grid-samples 32 -q").code, 0);
+  RunResult g = runAobake("inspect " + q(d / "out" / "box.grid.exr"));
+  ASSERT_EQ(g.code, 0) << g.err;
+  EXPECT_NE(g.out.find("AO grid: 8 x 8 x 8 points"), std::string::npos) << g.out;
+  EXPECT_NE(g.out.find("aobake:Am"), std::string::npos);
+  RunResult a = runAobake("inspect " + q(d / "out" / "box.position.exr"));
+  EXPECT_NE(a.out.find("covered texels:"), std::string::npos) << a.out;
+  RunResult j = runAobake("inspect " + q(d / "out" / "box.bake.json"));
+  EXPECT_NE(j.out.find("\"raysCast\""), std::string::npos);
+  EXPECT_EQ(runAobake("inspect " + q(d / "nothing.exr")).code, 3);
+}

@@ -1,0 +1,299 @@
+// AO grids (DESIGN.md 3.4 and 8): analytic fields, interior fill, border renormalization and its failure,
+// file round trips, determinism.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+
+#include <tbb/global_control.h>
+
+#include "bake/errors.h"
+#include "bake/grid_bake.h"
+#include "cli_runner.h"
+#include "formats/grid_file.h"
+#include "formats/gltf_writer.h"
+#include "mesh_builders.h"
+
+namespace fs = std::filesystem;
+using namespace aobake;
+using namespace aobake::test;
+
+TEST(GridResolution, LongestAxisGetsThePointsOthersInProportion) {
+  EXPECT_EQ(gridResolution({4, 2, 1}, 33), glm::ivec3(33, 17, 9));
+  EXPECT_EQ(gridResolution({10, 0.01f, 10}, 32), glm::ivec3(32, 2, 32));  // at least 2
+  EXPECT_EQ(gridResolution({1, 1, 1}, 2), glm::ivec3(2, 2, 2));
+}
+
+// A sphere of radius R seen from distance r covers a cap of the sphere of directions with
+// cos(half-angle) = sqrt(1 - R^2/r^2): A = (1 - sqrt(1 - R^2/r^2))/2, and d points at the centre.
+TEST(GridBake, SphereMatchesTheSolidAngleOfItsCap) {
+  const float R = 1.0f;
+  BlockMesh m;
+  addSphere(m, {0, 0, 0}, R, 128, 64);
+  BlockScene scene(m, false);
+  GridBakeOptions o;
+  o.points = 17;
+  o.samples = 4096;  // enough hits at the far corners (A ~ 0.016) for the direction to settle within 2 degrees
+  o.distance = INFINITY;
+  o.margin = 1.0f;
+  GridBakeResult r = bakeGrid(scene, o);
+  const AoGrid& g = r.grid;
+  int checked = 0;
+  double worst = 0, worstAngle = 0;
+  for (int k = 0; k < g.res.z; ++k)
+    for (int j = 0; j < g.res.y; ++j)
+      for (int i = 0; i < g.res.x; ++i) {
+        glm::dvec3 p = g.position(i, j, k);
+        double dist = glm::length(p);
+        size_t idx = g.index(i, j, k);
+        if (dist < 1.05 * R) continue;
+        double exact = (1.0 - std::sqrt(1.0 - (R * R) / (dist * dist))) / 2.0;
+        double se = std::sqrt(exact * (1 - exact) / o.samples);
+        double dev = std::fabs(r.rawA[idx] - exact);
+        worst = std::max(worst, dev / se);
+        EXPECT_LE(dev, 4 * se) << "r = " << dist << " A = " << r.rawA[idx] << " exact " << exact;
+        glm::dvec3 toCentre = -p / dist;
+        double angle = std::acos(std::clamp(glm::dot(glm::dvec3(r.rawD[idx]), toCentre), -1.0, 1.0)) * 180.0 / M_PI;
+        worstAngle = std::max(worstAngle, angle);
+        EXPECT_LE(angle, 2.0) << "r = " << dist;
+        ++checked;
+      }
+  EXPECT_GT(checked, 3000);
+  std::printf("sphere grid: %d points, worst |A - exact| %.2f standard errors, worst direction %.3f degrees, Am %.4f\n",
+              checked, worst, worstAngle, g.Am);
+  // Points inside the sphere are interior and were filled.
+  EXPECT_GT(r.interiorFilled, 0u);
+  // With D = inf the border sees the sphere: Am > 0, and after renormalization the border is 0.
+  EXPECT_GT(g.Am, 0.0f);
+  EXPECT_EQ(g.A[g.index(0, 0, 0)], 0.0f);
+}
+
+TEST(GridBake, SlabWithFiniteDistanceIsZeroBeyondD) {
+  BlockMesh m;
+  addBox(m, {-2, 0, -2}, {2, 0.2f, 2}, false);
+  BlockScene scene(m, false);
+  GridBakeOptions o;
+  o.points = 24;
+  o.samples = 256;
+  o.distance = 0.75f;
+  GridBakeResult r = bakeGrid(scene, o);
+  const AoGrid& g = r.grid;
+  EXPECT_EQ(g.Am, 0.0f);
+  EXPECT_FLOAT_EQ(g.bounds.lo.y, -0.75f);
+  EXPECT_FLOAT_EQ(g.bounds.hi.x, 2.75f);
+  int far = 0, near = 0;
+  for (int k = 0; k < g.res.z; ++k)
+    for (int j = 0; j < g.res.y; ++j)
+      for (int i = 0; i < g.res.x; ++i) {
+        glm::dvec3 p = g.position(i, j, k);
+        glm::dvec3 q = glm::clamp(p, glm::dvec3(-2, 0, -2), glm::dvec3(2, 0.2, 2));
+        double dist = glm::length(p - q);
+        float a = g.A[g.index(i, j, k)];
+        if (dist > o.distance * 1.0001) {
+          EXPECT_EQ(a, 0.0f) << "point at distance " << dist;
+          ++far;
+        } else if (dist > 0 && dist < 0.5 * o.distance) {
+          EXPECT_GT(a, 0.0f);
+          ++near;
+        }
+      }
+  EXPECT_GT(far, 100);
+  EXPECT_GT(near, 100);
+}
+
+TEST(GridBake, InteriorFillLeavesNoFullyOccludedPointNextToAnOpenOne) {
+  BlockMesh m;
+  addBox(m, {-1, -1, -1}, {1, 1, 1}, false);  // a solid cube: points inside see only back faces
+  BlockScene scene(m, false);
+  GridBakeOptions o;
+  o.points = 16;
+  o.samples = 256;
+  o.distance = 1.0f;
+  GridBakeResult r = bakeGrid(scene, o);
+  const AoGrid& g = r.grid;
+  size_t interior = 0;
+  for (uint8_t v : r.interior) interior += v;
+  EXPECT_GT(interior, 0u);
+  EXPECT_EQ(r.interiorFilled, interior);
+  const int off[6][3] = {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}};
+  for (int k = 0; k < g.res.z; ++k)
+    for (int j = 0; j < g.res.y; ++j)
+      for (int i = 0; i < g.res.x; ++i) {
+        if (g.A[g.index(i, j, k)] < 1.0f) continue;
+        for (const auto& d : off) {
+          int a = i + d[0], b = j + d[1], c = k + d[2];
+          if (a < 0 || b < 0 || c < 0 || a >= g.res.x || b >= g.res.y || c >= g.res.z) continue;
+          EXPECT_EQ(g.A[g.index(a, b, c)], 1.0f) << "A = 1 at (" << i << "," << j << "," << k << ") next to A < 1";
+        }
+      }
+  // The filled values are means of open neighbours: below the raw interior value 1.
+  for (size_t i = 0; i < g.points(); ++i)
+    if (r.interior[i]) EXPECT_LT(g.A[i], 1.0f);
+}
+
+TEST(GridBake, TooTightAGridFailsWithTheMarginThatWouldDo) {
+  // A closed room seen from inside: with the grid shrunk inside the room, every border point is fully
+  // occluded (Am = 1).
+  BlockMesh m;
+  addBox(m, {-2, 0, -2}, {2, 3, 2}, /*inward=*/true);
+  BlockScene scene(m, false);
+  GridBakeOptions o;
+  o.points = 8;
+  o.samples = 64;
+  o.distance = INFINITY;
+  o.margin = -0.1f;
+  try {
+    bakeGrid(scene, o);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    std::string w = e.what();
+    EXPECT_NE(w.find("Am = 1"), std::string::npos) << w;
+    EXPECT_NE(w.find("--grid-margin"), std::string::npos) << w;
+  }
+}
+
+TEST(GridCli, TooTightGridExitsThreeAndWritesNothing) {
+  fs::path d = scratchDir("grid-tight");
+  BlockMesh m;
+  addBox(m, {-2, 0, -2}, {2, 3, 2}, true);
+  writeGlb(d / "room.glb", m);
+  RunResult r = runAobake("bake " + q(d / "room.glb") + " -o " + q(d / "out") +
+                          " --resolution 16 --samples 8 --distance inf --grid 8 --grid-samples 64 --grid-margin -0.1");
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("room.glb"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--grid-margin"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d / "out" / "room.grid.exr"));
+  EXPECT_FALSE(fs::exists(d / "out" / "room.ao.exr"));
+}
+
+TEST(GridFile, RoundTripsBitExactlyWithItsMetadata) {
+  fs::path d = scratchDir("grid-roundtrip");
+  BlockMesh m;
+  addBox(m, {-1, 0, -0.5f}, {1, 2, 0.5f}, false);
+  BlockScene scene(m, false);
+  GridBakeOptions o;
+  o.points = 12;
+  o.samples = 128;
+  o.distance = INFINITY;
+  o.margin = 0.5f;
+  AoGrid g = bakeGrid(scene, o).grid;
+  writeGridFile(d / "box.grid.exr", g, {{"aobake:block", std::string("box")}});
+  GridFile back = readGridFile(d / "box.grid.exr");
+  EXPECT_EQ(back.grid.res, g.res);
+  EXPECT_EQ(back.grid.bounds.lo, g.bounds.lo);
+  EXPECT_EQ(back.grid.bounds.hi, g.bounds.hi);
+  EXPECT_TRUE(std::isinf(back.grid.distance));
+  EXPECT_EQ(back.grid.Am, g.Am);
+  EXPECT_EQ(back.grid.raysPerPoint, 128);
+  EXPECT_TRUE(back.grid.hasDirection);
+  ASSERT_EQ(back.grid.A.size(), g.A.size());
+  EXPECT_EQ(0, std::memcmp(back.grid.A.data(), g.A.data(), g.A.size() * 4));
+  EXPECT_EQ(0, std::memcmp(back.grid.d.data(), g.d.data(), g.d.size() * 12));
+  // The file's layout: pixel (i + k*nx, j) holds point (i, j, k).
+  ExrImage img = readExr(d / "box.grid.exr");
+  EXPECT_EQ(img.width, g.res.x * g.res.z);
+  EXPECT_EQ(img.height, g.res.y);
+  int i = 3, j = 5, k = 2;
+  EXPECT_EQ((*img.plane("A"))[size_t(j) * img.width + i + k * g.res.x], g.A[g.index(i, j, k)]);
+  glm::mat4 m2g = std::get<glm::mat4>(img.attribute("aobake:modelToGrid")->value);
+  glm::vec4 hi = m2g * glm::vec4(g.bounds.hi, 1.0f), lo = m2g * glm::vec4(g.bounds.lo, 1.0f);
+  EXPECT_NEAR(hi.x, 1.0f, 1e-6);
+  EXPECT_NEAR(hi.z, 1.0f, 1e-6);
+  EXPECT_NEAR(lo.y, 0.0f, 1e-6);
+  // Other tools read the typed attributes.
+  if (std::system("command -v iinfo >/dev/null 2>&1") == 0) {
+    std::string cmd = "iinfo -v '" + (d / "box.grid.exr").string() + "' > '" + (d / "iinfo.txt").string() + "'";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    std::string text = readAll(d / "iinfo.txt");
+    for (const char* key : {"aobake:resolution: 12", "aobake:distance: inf", "aobake:Am:", "aobake:raysPerPoint: 128",
+                            "aobake:modelToGrid:", "aobake:boundsMin:", "aobake:boundsMax:"})
+      EXPECT_NE(text.find(key), std::string::npos) << key << "\n" << text;
+  }
+}
+
+TEST(GridFile, BrokenGridsAreRefused) {
+  fs::path d = scratchDir("grid-broken");
+  AoGrid g;
+  g.res = {2, 2, 2};
+  g.bounds.lo = glm::vec3(0), g.bounds.hi = glm::vec3(1);
+  g.raysPerPoint = 4;
+  g.A.assign(8, 0.25f);
+  g.d.assign(8, glm::vec3(0, 1, 0));
+  writeGridFile(d / "ok.grid.exr", g);
+  EXPECT_NO_THROW(readGridFile(d / "ok.grid.exr"));
+  ExrImage img = readExr(d / "ok.grid.exr");
+  img.set("aobake:resolution", glm::ivec3(3, 2, 2));
+  writeExr(d / "badres.grid.exr", img);
+  EXPECT_THROW(readGridFile(d / "badres.grid.exr"), InputError);
+  ExrImage noAttr;
+  noAttr.width = noAttr.height = 2;
+  noAttr.channels = {"A"};
+  noAttr.planes = {std::vector<float>(4, 0)};
+  writeExr(d / "plain.exr", noAttr);
+  try {
+    readGridFile(d / "plain.exr");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("aobake:resolution missing"), std::string::npos);
+  }
+  writeText(d / "garbage.grid.exr", "not an exr");
+  EXPECT_THROW(readGridFile(d / "garbage.grid.exr"), InputError);
+}
+
+TEST(GridBake, BitIdenticalForOneAndTwoThreads) {
+  BlockMesh m;
+  addBox(m, {-1, 0, -1}, {1, 2, 1}, false);
+  addQuad(m, {-3, 0, -3}, {0, 0, 6}, {6, 0, 0});
+  BlockScene scene(m, false);
+  GridBakeOptions o;
+  o.points = 14;
+  o.samples = 96;
+  o.distance = 1.5f;
+  AoGrid a, b;
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+    a = bakeGrid(scene, o).grid;
+  }
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+    b = bakeGrid(scene, o).grid;
+  }
+  EXPECT_EQ(0, std::memcmp(a.A.data(), b.A.data(), a.A.size() * 4));
+  EXPECT_EQ(0, std::memcmp(a.d.data(), b.d.data(), a.d.size() * 12));
+}
+
+TEST(AoGridSample, TrilinearIsExactForALinearField) {
+  AoGrid g;
+  g.res = {3, 4, 5};
+  g.bounds.lo = glm::vec3(-1, 0, 2), g.bounds.hi = glm::vec3(1, 3, 6);
+  g.A.resize(g.points());
+  g.d.assign(g.points(), glm::vec3(0, 0, 1));
+  auto field = [](glm::dvec3 p) { return 0.1 + 0.05 * p.x + 0.02 * p.y + 0.03 * (p.z - 2); };
+  for (int k = 0; k < 5; ++k)
+    for (int j = 0; j < 4; ++j)
+      for (int i = 0; i < 3; ++i) g.A[g.index(i, j, k)] = float(field(g.position(i, j, k)));
+  for (glm::dvec3 p : {glm::dvec3(0.3, 1.7, 4.2), glm::dvec3(-1, 0, 2), glm::dvec3(1, 3, 6), glm::dvec3(0.99, 0.01, 5.5)}) {
+    float A;
+    glm::vec3 d;
+    ASSERT_TRUE(g.sample(p, A, d));
+    EXPECT_NEAR(A, field(p), 1e-6);
+    EXPECT_NEAR(d.z, 1.0f, 1e-6);
+  }
+  float A;
+  glm::vec3 d;
+  EXPECT_FALSE(g.sample(glm::dvec3(1.01, 1, 3), A, d));
+  EXPECT_EQ(A, 0.0f);
+}
+
+TEST(AoGridSample, OnePointThickAxis) {
+  AoGrid g;
+  g.res = {2, 1, 2};
+  g.bounds.lo = glm::vec3(0, 1, 0), g.bounds.hi = glm::vec3(1, 1, 1);
+  g.A = {0.0f, 1.0f, 0.0f, 1.0f};
+  g.hasDirection = false;
+  float A;
+  glm::vec3 d;
+  ASSERT_TRUE(g.sample(glm::dvec3(0.25, 1, 0.5), A, d));
+  EXPECT_FLOAT_EQ(A, 0.25f);
+  EXPECT_FALSE(g.sample(glm::dvec3(0.25, 1.1, 0.5), A, d));
+}
