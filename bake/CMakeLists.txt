@@ -2,6 +2,8 @@
 add_library(aobake_core STATIC
   tclip.cpp
   ao_grid.cpp
+  box_index.cpp
+  compositor.cpp
   gutter.cpp
   progress.cpp
   memory_budget.cpp
@@ -15,11 +17,14 @@ add_library(aobake_bake STATIC
   texel_raster.cpp
   ao_bake.cpp
   grid_bake.cpp
+  level_scene.cpp
 )
 target_link_libraries(aobake_bake PUBLIC aobake_core embree TBB::tbb)
 
 # aobake_pipeline: whole jobs from files to files (what the command line calls).
 add_library(aobake_pipeline STATIC
   block_bake.cpp
+  level_assembly.cpp
+  reference_bake.cpp
 )
 target_link_libraries(aobake_pipeline PUBLIC aobake_bake aobake_formats)

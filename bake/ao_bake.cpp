@@ -8,11 +8,36 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <glm/gtc/matrix_inverse.hpp>
+
 #include "bake/ray_origin.h"
 
 namespace aobake {
 
 AoBakeResult bakeAo(const BlockScene& scene, const TexelMap& texels, const AoBakeOptions& opt,
+                    const ProgressFn& progress) {
+  AoTarget t;
+  t.scene = scene.handle();
+  t.originScale = scene.scale();
+  t.isBackface = [&scene](const Hit& h, const glm::vec3& dir) { return scene.isBackface(h.prim, dir); };
+  return bakeAo(t, texels, opt, progress);
+}
+
+namespace {
+
+// A texel sample carried into the target's space: positions by the transform (in double), normals by its
+// inverse transpose.
+TexelSample toTarget(const TexelSample& s, const glm::dmat4& m, const glm::dmat3& nm) {
+  TexelSample o = s;
+  o.p = glm::vec3(glm::dvec3(m * glm::dvec4(glm::dvec3(s.p), 1.0)));
+  o.n = glm::vec3(glm::normalize(nm * glm::dvec3(s.n)));
+  o.ng = glm::vec3(glm::normalize(nm * glm::dvec3(s.ng)));
+  return o;
+}
+
+}  // namespace
+
+AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBakeOptions& opt,
                     const ProgressFn& progress) {
   auto t0 = std::chrono::steady_clock::now();
   const size_t N = texels.texels();
@@ -32,8 +57,9 @@ AoBakeResult bakeAo(const BlockScene& scene, const TexelMap& texels, const AoBak
   const uint32_t cap = uint32_t(std::max(1, opt.maxSamples));
   const uint32_t batch = std::min(cap, uint32_t(std::max(1, opt.batch)));
   const float tfar = opt.distance > 0 ? opt.distance : 0.0f;
-  const float scale = scene.scale();
-  RTCScene rs = scene.handle();
+  const float scale = target.originScale;
+  RTCScene rs = target.scene;
+  const glm::dmat3 normalMatrix = glm::inverseTranspose(glm::dmat3(target.toScene));
   std::vector<uint8_t> capped(N, 0);
 
   ProgressTracker tracker(progress, "rays", coveredList.size());
@@ -47,13 +73,14 @@ AoBakeResult bakeAo(const BlockScene& scene, const TexelMap& texels, const AoBak
       uint32_t n = 0, hits = 0, back = 0;
       auto cast = [&](uint32_t count) {
         for (uint32_t c = 0; c < count; ++c, ++n) {
-          const TexelSample& s = texels.samples[sb + n % sn];
+          const TexelSample& s0 = texels.samples[sb + n % sn];
+          const TexelSample s = target.identity ? s0 : toTarget(s0, target.toScene, normalMatrix);
           glm::vec3 dir = aoRayDirection(s, n, seed);
           glm::vec3 org = offsetRayOrigin(s.p, s.ng, scale);
           Hit h = traceRay(rs, ctx, org, dir, tfar);
           if (h.hit) {
             ++hits;
-            back += scene.isBackface(h.prim, dir);
+            back += target.isBackface(h, dir);
           }
         }
       };

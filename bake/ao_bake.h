@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "bake/progress.h"
@@ -62,6 +63,21 @@ inline glm::vec3 aoRayDirection(const TexelSample& s, uint32_t i, uint32_t seed)
 inline uint32_t aoTexelSeed(size_t texel, uint64_t userSeed) { return seedFor(texel, userSeed, 1); }
 
 AoBakeResult bakeAo(const BlockScene& scene, const TexelMap& texels, const AoBakeOptions& opt,
+                    const ProgressFn& progress = {});
+
+// What the rays of a bake are cast against: a block's own scene, or a whole level (the reference), in
+// which the texels sit at `toScene` (block space -> scene space; the identity skips the transform, so a
+// lone block's reference reproduces its own bake exactly).
+struct AoTarget {
+  RTCScene scene = nullptr;
+  bool identity = true;
+  glm::dmat4 toScene{1.0};
+  float originScale = 1.0f;   // the size ray-origin offsets are relative to (ray_origin.h)
+  // Whether a hit is on a back face of a single-sided material (for the inside flag).
+  std::function<bool(const Hit& hit, const glm::vec3& dir)> isBackface;
+};
+
+AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBakeOptions& opt,
                     const ProgressFn& progress = {});
 
 }  // namespace aobake

@@ -1,7 +1,8 @@
 // An AO grid (DESIGN.md 2 and 3.4): the 3D field through which a block casts occlusion on its
 // neighbours. Each grid point stores A, the fraction of the full sphere of directions whose rays hit the
 // block within the ray distance D (no cosine), and d, the unit average occluded direction in block space
-// (zero where A = 0). Grid points include the box corners: point (i, j, k) sits at
+// (zero where A = 0, and at interior points filled from their neighbours: no direction there; a lookup
+// normalizes the weighted sum of the corners' directions, so such corners drop out). Grid points include the box corners: point (i, j, k) sits at
 // min + (i/(nx-1), j/(ny-1), k/(nz-1)) * (max - min) (an axis with one point sits at min).
 // This part has no Embree dependency: engines link it (with the compositor) to read grids at load time.
 #pragma once

@@ -114,20 +114,22 @@ GridBakeResult bakeGrid(const BlockScene& scene, const GridBakeOptions& opt, con
   checkEmbree("tracing the grid's rays");
   r.rays = uint64_t(N) * uint64_t(samples);
 
-  // Interior fill, in waves: every unknown point with known face neighbours takes their mean (A, and the
-  // normalized mean of d); all points of a wave are computed from the previous wave's values.
+  // Interior fill, in waves: every unknown point with known face neighbours takes the mean of their A;
+  // all points of a wave are computed from the previous wave's values. A filled point's d is zero ("no
+  // direction"): inside a thin wall the open neighbours' directions point opposite ways and their mean is
+  // meaningless (it came out straight up or down), whereas a zero vector drops out of the trilinear
+  // lookup's normalized sum, so a receiver next to the wall takes its direction from the open side.
   std::vector<uint8_t> known(N);
   for (size_t i = 0; i < N; ++i) known[i] = !r.interior[i];
   const int off[6][3] = {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}};
   for (;;) {
-    std::vector<std::pair<size_t, std::pair<float, glm::vec3>>> wave;
+    std::vector<std::pair<size_t, float>> wave;
     for (int k = 0; k < g.res.z; ++k)
       for (int j = 0; j < g.res.y; ++j)
         for (int i = 0; i < g.res.x; ++i) {
           size_t idx = g.index(i, j, k);
           if (known[idx]) continue;
           double sa = 0;
-          glm::dvec3 sd(0.0);
           int n = 0;
           for (const auto& o : off) {
             int a = i + o[0], b = j + o[1], c = k + o[2];
@@ -135,17 +137,15 @@ GridBakeResult bakeGrid(const BlockScene& scene, const GridBakeOptions& opt, con
             size_t nb = g.index(a, b, c);
             if (!known[nb]) continue;
             sa += g.A[nb];
-            if (g.hasDirection) sd += glm::dvec3(g.d[nb]);
             ++n;
           }
           if (n == 0) continue;
-          double len = glm::length(sd);
-          wave.push_back({idx, {float(sa / n), len > 0 ? glm::vec3(sd / len) : glm::vec3(0.0f)}});
+          wave.push_back({idx, float(sa / n)});
         }
     if (wave.empty()) break;
-    for (const auto& [idx, v] : wave) {
-      g.A[idx] = v.first;
-      if (g.hasDirection) g.d[idx] = v.second;
+    for (const auto& [idx, a] : wave) {
+      g.A[idx] = a;
+      if (g.hasDirection) g.d[idx] = glm::vec3(0.0f);
       known[idx] = 1;
       ++r.interiorFilled;
     }

@@ -6,7 +6,8 @@
 // point): A = hit fraction, d = normalized sum of the hit directions.
 // Interior points (most rays hit back faces, or every ray hits) are replaced by the mean of their
 // non-interior face neighbours, in waves until none is left, so trilinear filtering at the surface does
-// not over-darken. Border renormalization: Am = max A over the border points, A' = max((A-Am)/(1-Am), 0)
+// not over-darken; their direction is zero (no direction), so lookups next to a surface take d from
+// the open side. Border renormalization: Am = max A over the border points, A' = max((A-Am)/(1-Am), 0)
 // (the thesis's fix for the grid's finite extent with unbounded rays). When Am is within 1e-3 of 1 the
 // division is ill-conditioned: the bake fails with a message naming a margin that would do.
 #pragma once

@@ -10,6 +10,7 @@
 #include "cli/commands.h"
 #include "cli/terminal.h"
 #include "formats/file_util.h"
+#include "formats/layout.h"
 
 namespace fs = std::filesystem;
 
@@ -18,7 +19,7 @@ namespace {
 
 struct BakeArgs {
   std::vector<std::string> inputs;
-  std::string outDir;
+  std::string outDir, layout;
   std::string distance = "1.0";
   int threads = 0;
   bool json = false, quiet = false, noGrid = false, noDirection = false;
@@ -32,6 +33,29 @@ int runBake(BakeArgs& a, const Context& ctx) {
   a.opt.grid = !a.noGrid;
   a.opt.gridDirection = !a.noDirection;
   Terminal term(a.quiet);
+  if (!a.layout.empty()) {
+    // Only the blocks the layout uses: a layout names each block by its NAME.bake.json.
+    Layout layout = readLayout(fs::u8path(a.layout));
+    std::set<std::string> wanted;
+    for (const auto& name : layout.blockNames) {
+      std::string f = pathString(layout.blocks.at(name).filename());
+      const std::string suffix = ".bake.json";
+      if (f.size() > suffix.size() && f.compare(f.size() - suffix.size(), suffix.size(), suffix) == 0)
+        f = f.substr(0, f.size() - suffix.size());
+      wanted.insert(f);
+    }
+    std::vector<std::string> keep;
+    std::set<std::string> found;
+    for (const auto& in : a.inputs) {
+      std::string n = blockName(fs::u8path(in));
+      if (wanted.count(n)) keep.push_back(in), found.insert(n);
+    }
+    for (const auto& w : wanted)
+      if (!found.count(w)) term.warn("warning: " + a.layout + " uses block \"" + w + "\", which no input provides");
+    term.info(a.layout + ": baking " + std::to_string(keep.size()) + " of " + std::to_string(a.inputs.size()) +
+              " inputs (the blocks the layout uses)");
+    a.inputs = keep;
+  }
   std::set<std::string> names;
   for (const auto& in : a.inputs) {
     std::string n = blockName(fs::u8path(in));
@@ -114,6 +138,7 @@ Runner addBakeCommand(CLI::App& app) {
   c->add_option("--grid-margin", a->opt.gridMargin,
                 "With --distance inf: grid box growth per side, relative to the block's largest extent")
       ->default_val(d.gridMargin);
+  c->add_option("--layout", a->layout, "Bake only the inputs this layout uses (matched by block name)");
   c->add_flag("--json", a->json, "Print the reports as JSON on stdout");
   c->add_flag("-q,--quiet", a->quiet, "Print errors only");
   return [a](const Context& ctx) { return runBake(*a, ctx); };

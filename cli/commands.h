@@ -18,6 +18,8 @@ using Runner = std::function<int(const Context&)>;
 Runner addBakeCommand(CLI::App& app);
 Runner addInspectCommand(CLI::App& app);
 Runner addTclipCommand(CLI::App& app);
+Runner addAssembleCommand(CLI::App& app);
+Runner addReferenceCommand(CLI::App& app);
 
 // "inf" (any case) or a positive number.
 float parseDistance(const std::string& s);

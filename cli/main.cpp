@@ -82,6 +82,8 @@ int main(int argc, char** argv) {
     commands.emplace_back(subs[before], std::move(r));
   };
   add(&cli::addBakeCommand);
+  add(&cli::addAssembleCommand);
+  add(&cli::addReferenceCommand);
   add(&cli::addTclipCommand);
   add(&cli::addInspectCommand);
 

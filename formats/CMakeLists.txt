@@ -8,6 +8,9 @@ add_library(aobake_formats STATIC
   bake_report.cpp
   gltf_writer.cpp
   grid_file.cpp
+  level_gltf.cpp
+  layout.cpp
+  baked_block.cpp
 )
 target_include_directories(aobake_formats PUBLIC ${PROJECT_SOURCE_DIR} /usr/include/stb)
 target_link_libraries(aobake_formats PUBLIC aobake_core nlohmann_json::nlohmann_json OpenEXR::OpenEXR

@@ -22,6 +22,8 @@ aobake_test(test_gltf_reader)
 aobake_test(test_cli_bake)
 aobake_test(test_grid)
 aobake_test(test_cli_tools)
+aobake_test(test_assembly)
+aobake_test(test_level_gltf)
 
 # Benchmarks: print figures, not run by ctest.
 if(AOBAKE_BENCHMARKS)

@@ -1,0 +1,145 @@
+// Compositor: see compositor.h.
+#include "bake/compositor.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <glm/gtc/matrix_inverse.hpp>
+
+#include "bake/box_index.h"
+#include "bake/tclip.h"
+
+namespace aobake {
+
+Box3 transformBox(const Box3& b, const glm::dmat4& m) {
+  Box3 out;
+  if (b.empty()) return out;
+  for (int c = 0; c < 8; ++c) {
+    glm::dvec3 p((c & 1) ? b.hi.x : b.lo.x, (c & 2) ? b.hi.y : b.lo.y, (c & 4) ? b.hi.z : b.lo.z);
+    glm::dvec3 w = glm::dvec3(m * glm::dvec4(p, 1.0));
+    // Round outward so float boxes still contain every point computed in double.
+    out.extend(glm::vec3(w));
+    out.lo = glm::min(out.lo, glm::vec3(w) - glm::abs(glm::vec3(w)) * 1e-6f);
+    out.hi = glm::max(out.hi, glm::vec3(w) + glm::abs(glm::vec3(w)) * 1e-6f);
+  }
+  return out;
+}
+
+namespace {
+
+// One neighbour as seen from a receiver: the relative transform (receiver block space -> neighbour
+// block space) and the matrices that carry normals and directions to world space.
+struct Neighbour {
+  uint32_t instance;
+  const AoGrid* grid;
+  glm::dmat4 toNeighbour;   // inverse(T_j) * T_i
+  glm::dmat3 dirToWorld;    // linear(T_j)
+};
+
+}  // namespace
+
+void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector<CompositeInstance>& instances,
+                    const CompositeOptions& opt, const std::function<void(InstanceComposite&&)>& sink,
+                    const ProgressFn& progress) {
+  // Per block: the bounds of its surface texels' positions (what a receiver can be hit at).
+  std::vector<Box3> texelBounds(blocks.size());
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    const CompositeBlock& B = blocks[b];
+    const size_t N = size_t(B.width) * B.height;
+    for (size_t t = 0; t < N; ++t)
+      if (B.surface[t]) texelBounds[b].extend(B.position[t]);
+  }
+  // World grid boxes of the instances that cast occlusion.
+  std::vector<Box3> gridBoxes(instances.size());
+  for (size_t i = 0; i < instances.size(); ++i) {
+    const AoGrid* g = blocks[instances[i].block].grid;
+    if (g) gridBoxes[i] = transformBox(g->bounds, instances[i].transform);
+  }
+  BoxIndex index(gridBoxes);
+
+  size_t totalTexels = 0;
+  for (const auto& inst : instances) totalTexels += size_t(blocks[inst.block].height);
+  ProgressTracker tracker(progress, "assembly", totalTexels);
+
+  for (size_t i = 0; i < instances.size(); ++i) {
+    const CompositeInstance& inst = instances[i];
+    const CompositeBlock& B = blocks[inst.block];
+    const size_t N = size_t(B.width) * B.height;
+    InstanceComposite out;
+    out.instance = i;
+    out.visibility.assign(B.visibility, B.visibility + N);
+
+    std::vector<Neighbour> nbs;
+    if (!texelBounds[inst.block].empty())
+      for (uint32_t j : index.overlapping(transformBox(texelBounds[inst.block], inst.transform))) {
+        if (j == i || gridBoxes[j].empty()) continue;
+        const CompositeInstance& other = instances[j];
+        nbs.push_back({j, blocks[other.block].grid, glm::inverse(other.transform) * inst.transform,
+                       glm::dmat3(other.transform)});
+      }
+    const glm::dmat3 normalToWorld = glm::inverseTranspose(glm::dmat3(inst.transform));
+    std::vector<uint8_t> reached(nbs.size(), 0);
+    std::vector<uint64_t> rowEvaluations(size_t(B.height), 0);
+    std::vector<uint8_t> rowReached(size_t(B.height) * nbs.size(), 0);
+
+    if (!nbs.empty()) {
+      tbb::parallel_for(tbb::blocked_range<int>(0, B.height, 4), [&](const tbb::blocked_range<int>& rows) {
+        for (int y = rows.begin(); y != rows.end(); ++y) {
+          uint64_t evals = 0;
+          for (int x = 0; x < B.width; ++x) {
+            const size_t t = size_t(y) * B.width + x;
+            if (!B.surface[t]) continue;
+            const glm::dvec3 p(B.position[t]);
+            glm::dvec3 nw = normalToWorld * glm::dvec3(B.normal[t]);
+            double nl = glm::length(nw);
+            nw = nl > 0 ? nw / nl : glm::dvec3(0.0);
+            double v = B.visibility[t];
+            for (size_t k = 0; k < nbs.size(); ++k) {
+              const Neighbour& nb = nbs[k];
+              const glm::dvec3 q = glm::dvec3(nb.toNeighbour * glm::dvec4(p, 1.0));
+              float A;
+              glm::vec3 d;
+              if (!nb.grid->sample(q, A, d)) continue;
+              ++evals;
+              if (!(A > 0.0f)) continue;
+              double ao;
+              if (opt.model == OcclusionModel::Simple || !nb.grid->hasDirection) {
+                ao = A;
+              } else {
+                glm::dvec3 dw = nb.dirToWorld * glm::dvec3(d);
+                double dl = glm::length(dw);
+                double c = dl > 0 ? glm::dot(nw, dw / dl) : 0.0;
+                ao = opt.tclipTable ? tclipTableBilinear(*opt.tclipTable, opt.tclipSize, c, A) : tclip(c, A);
+              }
+              if (ao > 0) {
+                v *= 1.0 - std::min(ao, 1.0);
+                rowReached[size_t(y) * nbs.size() + k] = 1;
+              }
+            }
+            out.visibility[t] = float(v);
+          }
+          rowEvaluations[size_t(y)] = evals;
+        }
+        tracker.add(rows.size());
+      });
+    } else {
+      tracker.add(size_t(B.height));
+    }
+    for (int y = 0; y < B.height; ++y) {
+      out.evaluations += rowEvaluations[size_t(y)];
+      for (size_t k = 0; k < nbs.size(); ++k) reached[k] |= rowReached[size_t(y) * nbs.size() + k];
+    }
+    for (size_t k = 0; k < nbs.size(); ++k)
+      if (reached[k]) out.neighbours.push_back(nbs[k].instance);
+    for (size_t t = 0; t < N; ++t) {
+      out.changedTexels += out.visibility[t] != B.visibility[t];
+      if (B.covered[t]) out.minV = std::min(out.minV, out.visibility[t]);
+    }
+    sink(std::move(out));
+  }
+}
+
+}  // namespace aobake

@@ -1,0 +1,205 @@
+// Level assembly: see level_assembly.h.
+#include "bake/level_assembly.h"
+
+#include <chrono>
+#include <cmath>
+#include <set>
+
+#include "bake/errors.h"
+#include "bake/memory_budget.h"
+#include "formats/bake_report.h"
+#include "formats/baked_block.h"
+#include "formats/exr_io.h"
+#include "formats/file_util.h"
+#include "formats/layout.h"
+#include "formats/level_gltf.h"
+#include "formats/png_io.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace aobake {
+
+std::string instanceFileStem(const std::string& name) {
+  std::string s;
+  for (unsigned char c : name) s += (c < 32 || c == '/' || c == '\\' || c == ':' || c == '*' || c == '?' || c == '"' ||
+                                     c == '<' || c == '>' || c == '|') ? '_' : char(c);
+  if (s.empty() || s[0] == '.') s = "_" + s;
+  return s;
+}
+
+std::vector<float> readTclipTable(const fs::path& file, int& size) {
+  ExrImage img = readExr(file);
+  if (img.width != img.height || img.width < 2 || img.planes.size() != 1)
+    throw InputError(pathString(file) + ": not a T_clip table (expected a square single-channel EXR from aobake tclip)");
+  for (float v : img.planes[0])
+    if (!std::isfinite(v) || v < 0 || v > 1) throw InputError(pathString(file) + ": T_clip table values must lie in [0, 1]");
+  size = img.width;
+  return img.planes[0];
+}
+
+json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const AssembleOptions& opt,
+                   const ProgressFn& progress, const LogFn& log) {
+  auto t0 = std::chrono::steady_clock::now();
+  Layout layout = readLayout(layoutFile);
+  const std::string lname = pathString(layoutFile);
+
+  // Read every block the layout uses (and only those), naming the first instance that uses each.
+  std::vector<BakedBlock> blocks(layout.blockNames.size());
+  std::vector<size_t> firstUse(blocks.size(), SIZE_MAX);
+  for (size_t i = 0; i < layout.instances.size(); ++i) {
+    int b = layout.instances[i].blockIndex;
+    if (firstUse[b] == SIZE_MAX) firstUse[b] = i;
+  }
+  size_t need = 0;
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    const auto& inst = layout.instances[firstUse[b]];
+    const std::string who = lname + ": " + describeInstance(firstUse[b], inst.name) + ", block \"" + inst.block + "\"";
+    fs::path report = layout.blocks.at(layout.blockNames[b]);
+    std::error_code ec;
+    if (!fs::is_regular_file(report, ec)) throw InputError(who + ": " + pathString(report) + " not found (bake the block first)");
+    need += bakedBlockBytes(readJsonFile(report));
+    checkMemory(need, lname + ": reading the layout's blocks");
+    try {
+      blocks[b] = readBakedBlock(report, true, "");
+    } catch (const InputError& e) {
+      throw InputError(who + ": " + e.what());
+    }
+  }
+  // All blocks must agree on D: grids and maps baked with different ray distances do not composite.
+  for (size_t b = 1; b < blocks.size(); ++b)
+    if (blocks[b].distance != blocks[0].distance) {
+      const auto& inst = layout.instances[firstUse[b]];
+      auto dist = [](float d) { return std::isinf(d) ? std::string("inf") : std::to_string(d); };
+      throw InputError(lname + ": " + describeInstance(firstUse[b], inst.name) + ", block \"" + inst.block +
+                       "\": baked with --distance " + dist(blocks[b].distance) + " but block \"" + blocks[0].name +
+                       "\" with " + dist(blocks[0].distance) + "; bake all blocks of a level with the same distance");
+    }
+  std::vector<float> table;
+  int tableSize = 0;
+  if (!opt.tclipFile.empty()) table = readTclipTable(opt.tclipFile, tableSize);
+
+  // Output names, unique after sanitizing.
+  std::vector<std::string> stems(layout.instances.size());
+  std::set<std::string> used;
+  for (size_t i = 0; i < layout.instances.size(); ++i) {
+    std::string s = instanceFileStem(layout.instances[i].name), base = s;
+    for (int k = 2; !used.insert(s).second; ++k) s = base + "~" + std::to_string(k);
+    stems[i] = s;
+  }
+
+  std::error_code ec;
+  fs::create_directories(outDir, ec);
+  if (ec) throw OutputError(pathString(outDir) + ": cannot create the output folder: " + ec.message());
+
+  std::vector<CompositeBlock> cblocks(blocks.size());
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    const BakedBlock& B = blocks[b];
+    cblocks[b] = {B.width, B.height, B.visibility.data(), B.position.data(), B.normal.data(), B.surface.data(),
+                  B.covered.data(), B.hasGrid ? &B.grid : nullptr};
+  }
+  std::vector<CompositeInstance> cinst(layout.instances.size());
+  for (size_t i = 0; i < cinst.size(); ++i) cinst[i] = {layout.instances[i].blockIndex, layout.instances[i].transform};
+  CompositeOptions co;
+  co.model = opt.model;
+  if (!table.empty()) co.tclipTable = &table, co.tclipSize = tableSize;
+
+  json instances = json::array();
+  uint64_t evaluations = 0;
+  size_t written = 0, changed = 0;
+  auto ta = std::chrono::steady_clock::now();
+  double writeSeconds = 0;
+  std::vector<fs::path> maps(cinst.size());
+  const std::string variant = opt.model == OcclusionModel::Simple ? "simple" : "directional";
+  compositeLevel(cblocks, cinst, co, [&](InstanceComposite&& r) {
+    const LayoutInstance& li = layout.instances[r.instance];
+    const BakedBlock& B = blocks[li.blockIndex];
+    const bool write = r.changedTexels > 0;
+    json e;
+    e["name"] = li.name;
+    e["block"] = li.block;
+    e["written"] = write;
+    json nb = json::array();
+    for (uint32_t j : r.neighbours) nb.push_back(layout.instances[j].name);
+    e["neighbours"] = nb;
+    e["changedTexels"] = r.changedTexels;
+    e["minV"] = r.minV;
+    e["evaluations"] = r.evaluations;
+    const fs::path exr = outDir / fs::u8path(stems[r.instance] + ".ao.exr");
+    const fs::path png = outDir / fs::u8path(stems[r.instance] + ".ao.png");
+    if (write) {
+      auto w0 = std::chrono::steady_clock::now();
+      ExrImage img;
+      img.width = B.width, img.height = B.height;
+      img.channels = {"Y"};
+      img.planes = {std::move(r.visibility)};
+      img.set("aobake:version", std::string(AOBAKE_VERSION));
+      img.set("aobake:command", opt.commandLine);
+      img.set("aobake:content", std::string("visibility V = 1 - AO of an assembled instance (1 = unoccluded)"));
+      img.set("aobake:instance", li.name);
+      img.set("aobake:block", li.block);
+      img.set("aobake:variant", variant);
+      img.set("aobake:tclip", opt.tclipFile.empty() ? std::string("closed form") : pathString(opt.tclipFile));
+      img.set("aobake:distance", B.distance);
+      img.set("aobake:uvSet", B.uvSet);
+      writeExr(exr, img);
+      writePng16Grey(png, B.width, B.height, img.planes[0]);
+      writeSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+      maps[r.instance] = png;
+      e["map"] = relativePathString(exr, outDir);
+      e["mapPng"] = relativePathString(png, outDir);
+      ++written;
+    } else {
+      // Nothing reaches it: point at the block's own map (no copy), and drop a stale map of an earlier run.
+      fs::remove(exr, ec);
+      fs::remove(png, ec);
+      maps[r.instance] = B.aoPng;
+      e["map"] = relativePathString(B.aoExr, outDir);
+      e["mapPng"] = relativePathString(B.aoPng, outDir);
+    }
+    evaluations += r.evaluations;
+    changed += r.changedTexels;
+    instances.push_back(std::move(e));
+  }, progress);
+  double assembleSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - ta).count();
+  double computeSeconds = assembleSeconds - writeSeconds;
+
+  json m;
+  m["version"] = 1;
+  m["aobake"] = AOBAKE_VERSION;
+  m["layout"] = relativePathString(layoutFile, outDir);
+  m["command"] = opt.commandLine;
+  m["variant"] = variant;
+  m["tclip"] = opt.tclipFile.empty() ? "closed form" : relativePathString(opt.tclipFile, outDir);
+  m["distance"] = distanceToJson(blocks.empty() ? 1.0f : blocks[0].distance);
+  json bl;
+  for (const auto& b : blocks) bl[b.name] = relativePathString(b.report, outDir);
+  m["blocks"] = bl;
+  m["instances"] = std::move(instances);
+  m["totals"] = {{"instances", layout.instances.size()},
+                 {"written", written},
+                 {"changedTexels", changed},
+                 {"evaluations", evaluations},
+                 {"blocksRead", blocks.size()}};
+  m["compositeSeconds"] = computeSeconds;
+  m["writeSeconds"] = writeSeconds;
+  m["evaluationsPerSecond"] = computeSeconds > 0 ? double(evaluations) / computeSeconds : 0.0;
+
+  if (opt.gltf) {
+    std::vector<LevelGltfBlock> gb(blocks.size());
+    for (size_t b = 0; b < blocks.size(); ++b) gb[b] = {blocks[b].name, blocks[b].input, blocks[b].uvSet};
+    std::vector<LevelGltfInstance> gi(layout.instances.size());
+    for (size_t i = 0; i < gi.size(); ++i)
+      gi[i] = {layout.instances[i].name, layout.instances[i].blockIndex, layout.instances[i].transform, maps[i]};
+    LevelGltfReport gr = writeLevelGltf(outDir / "level.gltf", gb, gi);
+    for (const auto& w : gr.warnings)
+      if (log) log("warning: " + w);
+    m["gltf"] = {{"file", "level.gltf"}, {"nodes", gr.nodes}, {"materials", gr.materials}, {"images", gr.images},
+                 {"warnings", gr.warnings}};
+  }
+  m["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  writeTextAtomically(outDir / "manifest.json", m.dump(2) + "\n");
+  return m;
+}
+
+}  // namespace aobake

@@ -1,0 +1,34 @@
+// `aobake assemble`: a layout's instances composited from their blocks' maps and neighbours' grids
+// (bake/compositor.h), written as INSTANCE.ao.exr / .ao.png for every instance some grid changes, a
+// manifest.json (DESIGN.md 8) and optionally level.gltf. Everything is read and checked before anything
+// is written, so a bad layout leaves the output folder untouched.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "bake/block_bake.h"
+#include "bake/compositor.h"
+
+namespace aobake {
+
+struct AssembleOptions {
+  OcclusionModel model = OcclusionModel::Directional;  // Simple: AO_j = A_j (--no-direction)
+  std::filesystem::path tclipFile;  // a table from `aobake tclip` read bilinearly; empty = the closed form
+  bool gltf = false;                // also write level.gltf
+  std::string commandLine;
+};
+
+// Returns the manifest (also written to DIR/manifest.json). Throws InputError, OutputError, InterruptedError.
+nlohmann::json assembleLevel(const std::filesystem::path& layout, const std::filesystem::path& outDir,
+                             const AssembleOptions& opt, const ProgressFn& progress = {}, const LogFn& log = {});
+
+// A file-name-safe, unique-in-the-layout stem for an instance's outputs.
+std::string instanceFileStem(const std::string& name);
+
+// Reads a T_clip table written by `aobake tclip` (square, one channel, finite values in [0,1]).
+std::vector<float> readTclipTable(const std::filesystem::path& file, int& size);
+
+}  // namespace aobake

@@ -1,0 +1,198 @@
+// Reference bake: see reference_bake.h.
+#include "bake/reference_bake.h"
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <set>
+
+#include "bake/ao_bake.h"
+#include "bake/compositor.h"
+#include "bake/errors.h"
+#include "bake/gutter.h"
+#include "bake/level_assembly.h"
+#include "bake/level_scene.h"
+#include "bake/memory_budget.h"
+#include "bake/texel_raster.h"
+#include "formats/bake_report.h"
+#include "formats/baked_block.h"
+#include "formats/exr_io.h"
+#include "formats/file_util.h"
+#include "formats/gltf_reader.h"
+#include "formats/layout.h"
+#include "formats/png_io.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace aobake {
+
+namespace {
+
+struct RefBlock {
+  std::string name;
+  BakedBlock baked;
+  BlockMesh mesh;
+  TexelMap texels;
+  std::unique_ptr<BlockScene> scene;
+  int gutter = 0;
+  int samples = 256;
+  uint64_t seed = 0;
+  bool ignoreBackfaces = false;
+};
+
+}  // namespace
+
+json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const ReferenceOptions& opt,
+                    const ProgressFn& progress, const LogFn& log) {
+  auto t0 = std::chrono::steady_clock::now();
+  Layout layout = readLayout(layoutFile);
+  const std::string lname = pathString(layoutFile);
+  if (opt.samples < 0 || opt.targetError < 0) throw InputError("--samples and --target-error must be positive");
+
+  std::vector<RefBlock> blocks(layout.blockNames.size());
+  std::vector<size_t> firstUse(blocks.size(), SIZE_MAX);
+  for (size_t i = 0; i < layout.instances.size(); ++i)
+    if (firstUse[layout.instances[i].blockIndex] == SIZE_MAX) firstUse[layout.instances[i].blockIndex] = i;
+  size_t need = 0;
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    const auto& inst = layout.instances[firstUse[b]];
+    const std::string who = lname + ": " + describeInstance(firstUse[b], inst.name) + ", block \"" + inst.block + "\"";
+    RefBlock& R = blocks[b];
+    try {
+      R.baked = readBakedBlock(layout.blocks.at(layout.blockNames[b]), false, "");
+      const json& p = R.baked.json.at("parameters");
+      R.gutter = p.at("gutter").get<int>();
+      R.seed = p.at("seed").get<uint64_t>();
+      R.ignoreBackfaces = p.at("ignoreBackfaces").get<bool>();
+      R.samples = p.contains("samples") ? p["samples"].get<int>() : 256;
+      int ss = p.at("supersample").get<int>();
+      GltfLoadOptions lo;
+      lo.uvSet = R.baked.uvSet;
+      GltfLoadResult loaded = loadGltf(R.baked.input, lo);
+      if (hashFiles(loaded.files) != R.baked.json.at("inputHash").get<std::string>())
+        throw InputError(pathString(R.baked.input) + " changed since the block was baked; bake it again");
+      R.mesh = std::move(loaded.mesh);
+      TexelRasterOptions ro;
+      ro.width = R.baked.width, ro.height = R.baked.height, ro.supersample = ss;
+      need += texelMapBytesEstimate(R.mesh, ro) + R.mesh.triangles.size() * 160;
+      checkMemory(need, lname + ": the reference bake");
+      R.texels = rasterizeTexels(R.mesh, ro);
+      R.scene = std::make_unique<BlockScene>(R.mesh, R.ignoreBackfaces);
+    } catch (const InputError& e) {
+      throw InputError(who + ": " + e.what());
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(who + ": " + pathString(layout.blocks.at(layout.blockNames[b])) + ": " + e.what());
+    }
+    R.name = R.baked.name;
+    if (b > 0 && R.baked.distance != blocks[0].baked.distance)
+      throw InputError(who + ": baked with another --distance than block \"" + blocks[0].name + "\"");
+  }
+  const float D = blocks.empty() ? 1.0f : blocks[0].baked.distance;
+
+  // Level space: the world shifted to a level origin (float precision far from the world origin).
+  std::vector<Box3> worldBoxes;
+  for (const auto& inst : layout.instances) worldBoxes.push_back(transformBox(blocks[inst.blockIndex].scene->bounds(), inst.transform));
+  const glm::dvec3 origin = levelOrigin(worldBoxes);
+  std::vector<glm::dmat4> toLevel;
+  std::vector<int> instBlock;
+  for (const auto& inst : layout.instances) {
+    glm::dmat4 m = inst.transform;
+    m[3] -= glm::dvec4(origin, 0.0);
+    toLevel.push_back(m);
+    instBlock.push_back(inst.blockIndex);
+  }
+  std::vector<const BlockScene*> scenes;
+  for (const auto& b : blocks) scenes.push_back(b.scene.get());
+  LevelScene level(scenes, instBlock, toLevel);
+
+  std::error_code ec;
+  fs::create_directories(outDir, ec);
+  if (ec) throw OutputError(pathString(outDir) + ": cannot create the output folder: " + ec.message());
+  std::vector<std::string> stems(layout.instances.size());
+  std::set<std::string> used;
+  for (size_t i = 0; i < stems.size(); ++i) {
+    std::string s = instanceFileStem(layout.instances[i].name), base = s;
+    for (int k = 2; !used.insert(s).second; ++k) s = base + "~" + std::to_string(k);
+    stems[i] = s;
+  }
+
+  json instances = json::array();
+  uint64_t rays = 0;
+  double traceSeconds = 0;
+  for (size_t i = 0; i < layout.instances.size(); ++i) {
+    const LayoutInstance& li = layout.instances[i];
+    RefBlock& B = blocks[li.blockIndex];
+    AoTarget target;
+    target.scene = level.handle();
+    target.toScene = toLevel[i];
+    target.identity = toLevel[i] == glm::dmat4(1.0);
+    double maxScale = 0;
+    for (int c = 0; c < 3; ++c) maxScale = std::max(maxScale, glm::length(glm::dvec3(toLevel[i][c])));
+    target.originScale = float(B.scene->scale() * maxScale);
+    target.isBackface = [&level](const Hit& h, const glm::vec3& dir) { return level.isBackface(h, dir); };
+    AoBakeOptions ao;
+    ao.samples = opt.samples > 0 ? opt.samples : B.samples;
+    ao.targetError = opt.targetError;
+    ao.maxSamples = opt.maxSamples;
+    ao.distance = D;
+    ao.seed = B.seed;
+    AoBakeResult r = bakeAo(target, B.texels, ao, progress);
+    rays += r.raysCast;
+    traceSeconds += r.seconds;
+    std::vector<float> V = r.visibility;
+    applyGutter(V, gutterSources(B.texels.covered, B.texels.width, B.texels.height, B.gutter));
+    float minV = 1;
+    for (size_t t = 0; t < V.size(); ++t)
+      if (B.texels.covered[t]) minV = std::min(minV, V[t]);
+    ExrImage img;
+    img.width = B.texels.width, img.height = B.texels.height;
+    img.channels = {"Y"};
+    img.planes = {V};
+    img.set("aobake:version", std::string(AOBAKE_VERSION));
+    img.set("aobake:command", opt.commandLine);
+    img.set("aobake:content", std::string("reference visibility V = 1 - AO of an instance traced against the whole level"));
+    img.set("aobake:instance", li.name);
+    img.set("aobake:block", li.block);
+    img.set("aobake:distance", D);
+    if (ao.targetError > 0) img.set("aobake:targetError", float(ao.targetError));
+    else img.set("aobake:samples", ao.samples);
+    img.set("aobake:seed", std::to_string(ao.seed));
+    const fs::path exr = outDir / fs::u8path(stems[i] + ".ao.exr"), png = outDir / fs::u8path(stems[i] + ".ao.png");
+    writeExr(exr, img);
+    writePng16Grey(png, img.width, img.height, V);
+    instances.push_back({{"name", li.name},
+                         {"block", li.block},
+                         {"map", relativePathString(exr, outDir)},
+                         {"mapPng", relativePathString(png, outDir)},
+                         {"written", true},
+                         {"minV", minV},
+                         {"rays", r.raysCast},
+                         {"seconds", r.seconds},
+                         {"rmsError", r.rmsError},
+                         {"maxError", r.maxError},
+                         {"cappedTexels", r.cappedTexels}});
+    if (r.cappedTexels && log)
+      log("warning: " + li.name + ": " + std::to_string(r.cappedTexels) + " texels reached --max-samples above the target error");
+  }
+  json m;
+  m["version"] = 1;
+  m["aobake"] = AOBAKE_VERSION;
+  m["layout"] = relativePathString(layoutFile, outDir);
+  m["command"] = opt.commandLine;
+  m["kind"] = "reference";
+  m["distance"] = distanceToJson(D);
+  m["levelOrigin"] = {origin.x, origin.y, origin.z};
+  json bl;
+  for (const auto& b : blocks) bl[b.name] = relativePathString(b.baked.report, outDir);
+  m["blocks"] = bl;
+  m["instances"] = std::move(instances);
+  m["totals"] = {{"instances", layout.instances.size()}, {"written", layout.instances.size()}, {"rays", rays}};
+  m["traceSeconds"] = traceSeconds;
+  m["raysPerSecond"] = traceSeconds > 0 ? double(rays) / traceSeconds : 0.0;
+  m["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  writeTextAtomically(outDir / "manifest.json", m.dump(2) + "\n");
+  return m;
+}
+
+}  // namespace aobake

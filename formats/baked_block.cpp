@@ -1,0 +1,81 @@
+#include "formats/baked_block.h"
+
+#include <cmath>
+
+#include "bake/errors.h"
+#include "formats/bake_report.h"
+#include "formats/exr_io.h"
+#include "formats/file_util.h"
+#include "formats/grid_file.h"
+
+namespace fs = std::filesystem;
+
+namespace aobake {
+
+size_t bakedBlockBytes(const nlohmann::json& rep) {
+  size_t res = rep.contains("texels") ? rep["texels"].value("resolution", 0) : 0;
+  size_t texels = res * res;
+  size_t grid = 0;
+  if (rep.contains("grid") && rep["grid"].contains("resolution")) {
+    const auto& r = rep["grid"]["resolution"];
+    grid = size_t(r[0].get<int>()) * r[1].get<int>() * r[2].get<int>() * (4 + 12) * 3;
+  }
+  return texels * (4 + 12 + 12 + 2) * 2 + grid;  // the arrays and the EXR planes they are read from
+}
+
+BakedBlock readBakedBlock(const fs::path& report, bool needGrid, const std::string& what) {
+  const std::string where = pathString(report) + (what.empty() ? "" : " (" + what + ")");
+  std::error_code ec;
+  if (!fs::is_regular_file(report, ec)) throw InputError(where + ": baked block not found (bake it with aobake bake)");
+  BakedBlock b;
+  b.report = report;
+  b.json = readJsonFile(report);
+  const auto& j = b.json;
+  const fs::path dir = report.parent_path();
+  try {
+    b.name = j.at("block").get<std::string>();
+    b.uvSet = j.at("uvSet").get<int>();
+    b.input = dir / fs::u8path(j.at("input").get<std::string>());
+    b.distance = distanceFromJson(j.at("parameters").at("distance"), where);
+    const auto& out = j.at("outputs");
+    b.aoExr = dir / fs::u8path(out.at("ao").get<std::string>());
+    b.aoPng = dir / fs::u8path(out.at("aoPng").get<std::string>());
+    fs::path pos = dir / fs::u8path(out.at("position").get<std::string>());
+    fs::path nrm = dir / fs::u8path(out.at("normal").get<std::string>());
+    b.hasGrid = out.contains("grid");
+    if (needGrid && !b.hasGrid)
+      throw InputError(where + ": the block was baked without a grid (--no-grid); the assembly needs every block's grid");
+    ExrImage ao = readExr(b.aoExr), p = readExr(pos), n = readExr(nrm);
+    b.width = ao.width, b.height = ao.height;
+    for (const ExrImage* img : {&p, &n})
+      if (img->width != b.width || img->height != b.height)
+        throw InputError(where + ": its maps have different sizes");
+    const auto* V = ao.plane("Y");
+    const auto *pr = p.plane("R"), *pg = p.plane("G"), *pb = p.plane("B"), *pa = p.plane("A");
+    const auto *nr = n.plane("R"), *ng = n.plane("G"), *nb = n.plane("B");
+    if (!V || !pr || !pg || !pb || !pa || !nr || !ng || !nb)
+      throw InputError(where + ": a map lacks its channels (Y; R, G, B, A)");
+    const size_t N = size_t(b.width) * b.height;
+    b.visibility = *V;
+    b.position.resize(N), b.normal.resize(N), b.covered.resize(N), b.surface.resize(N);
+    for (size_t i = 0; i < N; ++i) {
+      b.position[i] = glm::vec3((*pr)[i], (*pg)[i], (*pb)[i]);
+      b.normal[i] = glm::vec3((*nr)[i], (*ng)[i], (*nb)[i]);
+      b.covered[i] = (*pa)[i] > 0.5f;
+      // Gutter texels carry their nearest covered texel's unit normal; background texels hold 0.
+      b.surface[i] = b.covered[i] || glm::dot(b.normal[i], b.normal[i]) > 0.25f;
+      if (!std::isfinite(b.visibility[i]) || b.visibility[i] < 0 || b.visibility[i] > 1)
+        throw InputError(pathString(b.aoExr) + ": texel " + std::to_string(i) + " holds V outside [0, 1]");
+    }
+    if (b.hasGrid) {
+      b.grid = readGridFile(dir / fs::u8path(out.at("grid").get<std::string>())).grid;
+      if (b.grid.distance != b.distance && !(std::isinf(b.grid.distance) && std::isinf(b.distance)))
+        throw InputError(where + ": its grid was baked with another distance than its maps");
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(where + ": not a valid NAME.bake.json (" + e.what() + ")");
+  }
+  return b;
+}
+
+}  // namespace aobake

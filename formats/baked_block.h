@@ -1,0 +1,40 @@
+// A baked block as later stages read it back: its NAME.bake.json and the outputs it lists (AO map,
+// position and normal maps, grid). Used by the assembly and the reference bake.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+#include <nlohmann/json.hpp>
+
+#include "bake/ao_grid.h"
+
+namespace aobake {
+
+struct BakedBlock {
+  std::string name;
+  std::filesystem::path report;   // NAME.bake.json
+  nlohmann::json json;            // its content
+  std::filesystem::path input;    // the glTF the maps were baked from (resolved)
+  int uvSet = 0;
+  float distance = 1.0f;
+  std::filesystem::path aoExr, aoPng;  // the block's own map
+  int width = 0, height = 0;
+  std::vector<float> visibility;
+  std::vector<glm::vec3> position, normal;
+  std::vector<uint8_t> covered;   // coverage channel = 1
+  std::vector<uint8_t> surface;   // covered or gutter (the normal map holds a unit normal)
+  bool hasGrid = false;
+  AoGrid grid;
+};
+
+// Reads NAME.bake.json and its outputs. `what` names the user of the block in messages (e.g. the first
+// instance that uses it). Throws InputError naming the file.
+BakedBlock readBakedBlock(const std::filesystem::path& report, bool needGrid, const std::string& what);
+
+// Bytes readBakedBlock will hold for a report (from its recorded resolution and grid), for the memory check.
+size_t bakedBlockBytes(const nlohmann::json& report);
+
+}  // namespace aobake

@@ -1,0 +1,326 @@
+// Assembly (DESIGN.md 4): composited maps against an independent quadrature of the truth, invariance
+// under moving, rotating and mirroring the level, bad layouts, determinism.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <nlohmann/json.hpp>
+
+#include "bake/block_bake.h"
+#include "bake/errors.h"
+#include "bake/level_assembly.h"
+#include "cli_runner.h"
+#include "formats/exr_io.h"
+#include "formats/gltf_writer.h"
+#include "mesh_builders.h"
+
+namespace fs = std::filesystem;
+using namespace aobake;
+using namespace aobake::test;
+using nlohmann::json;
+
+namespace {
+
+// The floor: a 4 x 4 m upward quad, y = 0, UV u <-> z, v <-> x over the whole square.
+// The wall: a closed slab 4 m wide (x), 2 m high, 0.2 m thick, centred on its own origin in x and z.
+struct Kit {
+  fs::path dir, baked;
+};
+
+Kit bakeKit(const std::string& name, float D = 2.0f, int gridPoints = 32) {
+  Kit k;
+  k.dir = scratchDir(name);
+  k.baked = k.dir / "baked";
+  BlockMesh floor;
+  addQuad(floor, {-2, 0, -2}, {0, 0, 4}, {4, 0, 0}, {0, 0, 1, 1});
+  writeGlb(k.dir / "floor.glb", floor);
+  BlockMesh wall;
+  addBox(wall, {-2, 0, -0.1f}, {2, 2, 0.1f}, false);
+  writeGlb(k.dir / "wall.glb", wall);
+  BakeOptions o;
+  o.resolution = 64;
+  o.samples = 64;
+  o.distance = D;
+  o.gridPoints = gridPoints;
+  o.gridSamples = 1024;
+  bakeBlockFile(k.dir / "floor.glb", k.baked, o);
+  bakeBlockFile(k.dir / "wall.glb", k.baked, o);
+  return k;
+}
+
+json instance(const std::string& name, const std::string& block, const glm::dmat4& m) {
+  std::vector<double> v(16);
+  std::memcpy(v.data(), &m[0][0], 16 * sizeof(double));
+  return {{"name", name}, {"block", block}, {"matrix", v}};
+}
+
+fs::path writeLayout(const Kit& k, const std::string& file, const json& instances) {
+  json j = {{"version", 1},
+            {"blocks", {{"floor", "baked/floor.bake.json"}, {"wall", "baked/wall.bake.json"}}},
+            {"instances", instances}};
+  writeText(k.dir / file, j.dump(1));
+  return k.dir / file;
+}
+
+glm::dmat4 translate(double x, double y, double z) { return glm::translate(glm::dmat4(1.0), glm::dvec3(x, y, z)); }
+glm::dmat4 rotateY(double deg) { return glm::rotate(glm::dmat4(1.0), glm::radians(deg), glm::dvec3(0, 1, 0)); }
+glm::dmat4 scale(double x, double y, double z) { return glm::scale(glm::dmat4(1.0), glm::dvec3(x, y, z)); }
+
+// Cosine-weighted occlusion of the box [lo, hi] seen from p (normal +y) within distance D, by midpoint
+// quadrature over the cosine-weighted hemisphere (r = sqrt(u), phi = 2 pi v): independent of Embree.
+double boxOcclusion(glm::dvec3 p, glm::dvec3 lo, glm::dvec3 hi, double D, int n = 256) {
+  int hits = 0;
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b) {
+      double u = (a + 0.5) / n, v = (b + 0.5) / n;
+      double r = std::sqrt(u), phi = 2 * M_PI * v;
+      glm::dvec3 dir(r * std::cos(phi), std::sqrt(1 - u), r * std::sin(phi));
+      double t0 = 0, t1 = D;
+      bool hit = true;
+      for (int k = 0; k < 3 && hit; ++k) {
+        if (std::fabs(dir[k]) < 1e-15) {
+          hit = p[k] >= lo[k] && p[k] <= hi[k];
+          continue;
+        }
+        double ta = (lo[k] - p[k]) / dir[k], tb = (hi[k] - p[k]) / dir[k];
+        if (ta > tb) std::swap(ta, tb);
+        t0 = std::max(t0, ta), t1 = std::min(t1, tb);
+        hit = t0 <= t1;
+      }
+      hits += hit;
+    }
+  return double(hits) / (double(n) * n);
+}
+
+struct FloorMap {
+  std::vector<float> V;
+  std::vector<glm::vec3> pos;
+  std::vector<uint8_t> covered;
+};
+
+FloorMap floorMap(const Kit& k, const fs::path& outDir, const std::string& instanceName) {
+  FloorMap f;
+  json m = json::parse(readAll(outDir / "manifest.json"));
+  std::string map;
+  for (const auto& e : m["instances"])
+    if (e["name"] == instanceName) map = e["map"];
+  EXPECT_FALSE(map.empty());
+  f.V = readExr(outDir / map).planes[0];
+  ExrImage p = readExr(k.baked / "floor.position.exr");
+  for (size_t i = 0; i < f.V.size(); ++i) {
+    f.pos.push_back({(*p.plane("R"))[i], (*p.plane("G"))[i], (*p.plane("B"))[i]});
+    f.covered.push_back((*p.plane("A"))[i] > 0.5f);
+  }
+  return f;
+}
+
+fs::path assemble(const Kit& k, const fs::path& layout, const std::string& out, bool simple = false) {
+  AssembleOptions o;
+  o.model = simple ? OcclusionModel::Simple : OcclusionModel::Directional;
+  assembleLevel(layout, k.dir / out, o);
+  return k.dir / out;
+}
+
+}  // namespace
+
+TEST(Assembly, LoneInstanceKeepsItsBlocksMap) {
+  Kit k = bakeKit("asm-lone", 2.0f, 8);
+  fs::path layout = writeLayout(k, "lone.json", json::array({instance("f", "floor", glm::dmat4(1.0))}));
+  fs::path out = assemble(k, layout, "out");
+  json m = json::parse(readAll(out / "manifest.json"));
+  ASSERT_EQ(m["instances"].size(), 1u);
+  EXPECT_EQ(m["instances"][0]["written"], false);
+  EXPECT_EQ(m["instances"][0]["map"], "../baked/floor.ao.exr");
+  EXPECT_EQ(m["totals"]["written"], 0);
+  EXPECT_FALSE(fs::exists(out / "f.ao.exr"));
+  EXPECT_FALSE(fs::exists(out / "f.ao.png"));
+}
+
+TEST(Assembly, FloorAgainstWallMatchesQuadratureOfTheTruth) {
+  const double D = 2.0;
+  Kit k = bakeKit("asm-floor-wall", float(D), 32);
+  fs::path layout = writeLayout(k, "level.json", json::array({instance("floor", "floor", glm::dmat4(1.0)),
+                                                              instance("wall", "wall", translate(0, 0, -2.1))}));
+  FloorMap dir = floorMap(k, assemble(k, layout, "directional"), "floor");
+  FloorMap simple = floorMap(k, assemble(k, layout, "simple", true), "floor");
+  double s2d = 0, s2s = 0, maxd = 0, maxs = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < dir.V.size(); ++i) {
+    if (!dir.covered[i]) continue;
+    glm::dvec3 p(dir.pos[i]);
+    double truth = 1.0 - boxOcclusion(p, {-2, 0, -2.2}, {2, 2, -2.0}, D);
+    double ed = dir.V[i] - truth, es = simple.V[i] - truth;
+    s2d += ed * ed, s2s += es * es, maxd = std::max(maxd, std::fabs(ed)), maxs = std::max(maxs, std::fabs(es));
+    ++n;
+  }
+  double rmsd = std::sqrt(s2d / n), rmss = std::sqrt(s2s / n);
+  std::printf("floor against wall, %zu texels: directional RMS %.4f max %.4f; simple RMS %.4f max %.4f\n", n, rmsd, maxd,
+              rmss, maxs);
+  EXPECT_LE(rmsd, 0.03);
+  EXPECT_LE(maxd, 0.1);
+  EXPECT_GT(rmss, rmsd);
+}
+
+TEST(Assembly, FarAwayLevelEqualsTheUnmovedOne) {
+  Kit k = bakeKit("asm-far", 2.0f, 16);
+  const glm::dmat4 far = translate(1e6, 0, 1e6);
+  fs::path a = writeLayout(k, "near.json", json::array({instance("floor", "floor", glm::dmat4(1.0)),
+                                                        instance("wall", "wall", translate(0.7, 0, -2.1))}));
+  fs::path b = writeLayout(k, "far.json", json::array({instance("floor", "floor", far),
+                                                       instance("wall", "wall", far * translate(0.7, 0, -2.1))}));
+  FloorMap na = floorMap(k, assemble(k, a, "near"), "floor"), fa = floorMap(k, assemble(k, b, "far"), "floor");
+  double worst = 0;
+  for (size_t i = 0; i < na.V.size(); ++i) worst = std::max(worst, double(std::fabs(na.V[i] - fa.V[i])));
+  EXPECT_LE(worst, 1e-5);
+  float minV = 1;
+  for (float v : na.V) minV = std::min(minV, v);
+  EXPECT_LT(minV, 0.8f);  // the wall does reach the floor
+}
+
+TEST(Assembly, RotatedAndMirroredLevelsGiveTheRotatedAndMirroredResult) {
+  Kit k = bakeKit("asm-rot", 2.0f, 16);
+  const glm::dmat4 wallAt = translate(0.7, 0, -2.1);  // off-centre in x: the plain map is not symmetric
+  fs::path plainL = writeLayout(k, "plain.json", json::array({instance("floor", "floor", glm::dmat4(1.0)),
+                                                              instance("wall", "wall", wallAt)}));
+  FloorMap plain = floorMap(k, assemble(k, plainL, "plain"), "floor");
+  auto lookup = [&](glm::dvec3 p) -> float {  // the plain map at the floor texel at block position p
+    for (size_t i = 0; i < plain.pos.size(); ++i)
+      if (plain.covered[i] && glm::length(glm::dvec3(plain.pos[i]) - p) < 1e-4) return plain.V[i];
+    ADD_FAILURE() << "no texel at " << p.x << "," << p.z;
+    return -1;
+  };
+  // The whole level rotated, or mirrored (negative scale): relative placement unchanged, same maps.
+  for (const auto& [name, M] : {std::pair{"rotated", rotateY(90) * translate(3, 1, -5)}, std::pair{"mirrored", scale(-1, 1, 1)},
+                                std::pair{"mirrored-rotated", rotateY(37) * scale(1, 1, -1)}}) {
+    SCOPED_TRACE(name);
+    fs::path l = writeLayout(k, std::string(name) + ".json",
+                             json::array({instance("floor", "floor", M), instance("wall", "wall", M * wallAt)}));
+    FloorMap f = floorMap(k, assemble(k, l, name), "floor");
+    double worst = 0;
+    for (size_t i = 0; i < f.V.size(); ++i) worst = std::max(worst, double(std::fabs(f.V[i] - plain.V[i])));
+    EXPECT_LE(worst, 1e-5);
+  }
+  // Only the floor rotated by 90 degrees about its centre: its texel at block position p sits where the plain
+  // floor's texel R p sits, and gets that texel's value.
+  {
+    const glm::dmat4 R = rotateY(90);
+    fs::path l = writeLayout(k, "floor-rotated.json", json::array({instance("floor", "floor", R), instance("wall", "wall", wallAt)}));
+    FloorMap f = floorMap(k, assemble(k, l, "floor-rotated"), "floor");
+    double worst = 0;
+    for (size_t i = 0; i < f.V.size(); ++i)
+      if (f.covered[i]) worst = std::max(worst, double(std::fabs(f.V[i] - lookup(glm::dvec3(R * glm::dvec4(glm::dvec3(f.pos[i]), 1))))));
+    EXPECT_LE(worst, 1e-4);
+  }
+  // Only the floor mirrored in x: its texel at block position (x, z) sits at world (-x, z).
+  {
+    const glm::dmat4 S = scale(-1, 1, 1);
+    fs::path l = writeLayout(k, "floor-mirrored.json", json::array({instance("floor", "floor", S), instance("wall", "wall", wallAt)}));
+    FloorMap f = floorMap(k, assemble(k, l, "floor-mirrored"), "floor");
+    double worst = 0;
+    for (size_t i = 0; i < f.V.size(); ++i)
+      if (f.covered[i]) worst = std::max(worst, double(std::fabs(f.V[i] - lookup(glm::dvec3(-f.pos[i].x, f.pos[i].y, f.pos[i].z)))));
+    EXPECT_LE(worst, 1e-4);
+  }
+}
+
+TEST(Assembly, BadLayoutsExitThreeNameTheInstanceAndWriteNothing) {
+  Kit k = bakeKit("asm-bad", 2.0f, 8);
+  // A block baked with another distance.
+  BakeOptions o;
+  o.resolution = 16, o.samples = 8, o.distance = 1.0f, o.gridPoints = 4, o.gridSamples = 16;
+  bakeBlockFile(k.dir / "wall.glb", k.dir / "other", o);
+  json blocks = {{"floor", "baked/floor.bake.json"}, {"wall", "baked/wall.bake.json"},
+                 {"wall1", "other/wall.bake.json"}, {"ghost", "baked/ghost.bake.json"}};
+  auto write = [&](const std::string& file, const json& instances) {
+    writeText(k.dir / file, json({{"version", 1}, {"blocks", blocks}, {"instances", instances}}).dump());
+    return k.dir / file;
+  };
+  json ok = {{"name", "f0"}, {"block", "floor"}};
+  struct Case {
+    std::string name;
+    fs::path layout;
+    std::string expect;
+  };
+  std::vector<Case> cases = {
+      {"unknown block", write("unknown.json", {ok, {{"name", "x1"}, {"block", "nope"}}}), "instance 1 \"x1\": unknown block \"nope\""},
+      {"singular matrix", write("singular.json", {ok, {{"name", "s1"}, {"block", "wall"}, {"scale", {1, 0, 1}}}}), "instance 1 \"s1\": the transform is singular"},
+      {"non-finite matrix", write("nonfinite.json", {ok, {{"name", "n1"}, {"block", "wall"}, {"matrix", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 1e308, 1e308, 0, 1}}}}), "instance 1 \"n1\": the transform is not finite"},
+      {"missing baked files", write("missing.json", {ok, {{"name", "g1"}, {"block", "ghost"}}}), "instance 1 \"g1\", block \"ghost\""},
+      {"different D", write("distance.json", {ok, {{"name", "w1"}, {"block", "wall1"}}}), "instance 1 \"w1\", block \"wall1\": baked with --distance 1"},
+      {"duplicate names", write("dup.json", {ok, ok}), "instance 1 \"f0\": the name is used by an earlier instance"},
+      {"matrix and TRS", write("both.json", {{{"name", "b0"}, {"block", "floor"}, {"matrix", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}}, {"scale", {1, 1, 1}}}}), "instance 0 \"b0\": \"matrix\" excludes"},
+      {"bad quaternion", write("quat.json", {{{"name", "q0"}, {"block", "floor"}, {"rotation", {0, 0, 0, 2}}}}), "instance 0 \"q0\": \"rotation\" is not a unit quaternion"},
+  };
+  writeText(k.dir / "invalid.json", "{\"version\": 1, \"blocks\": {");
+  cases.push_back({"invalid JSON", k.dir / "invalid.json", "invalid JSON"});
+  // JSON cannot hold NaN or infinity (the parser refuses 1e999 as invalid JSON); what overflows the float
+  // math of the bake is refused as not finite.
+  writeText(k.dir / "inf.json", "{\"version\":1,\"blocks\":{\"floor\":\"baked/floor.bake.json\"},\"instances\":[{\"name\":\"i0\",\"block\":\"floor\",\"translation\":[1e999,0,0]}]}");
+  cases.push_back({"overflowing number", k.dir / "inf.json", "invalid JSON"});
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.name);
+    fs::path out = k.dir / ("out-" + c.layout.stem().string());
+    RunResult r = runAobake("assemble " + q(c.layout) + " -o " + q(out) + " -q");
+    EXPECT_EQ(r.code, 3) << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(c.layout.filename().string()), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << "something was written";
+  }
+}
+
+TEST(Assembly, BitIdenticalForOneAndTwoThreads) {
+  Kit k = bakeKit("asm-threads", 2.0f, 12);
+  fs::path layout = writeLayout(k, "level.json", json::array({instance("floor", "floor", glm::dmat4(1.0)),
+                                                              instance("wall", "wall", translate(0.3, 0, -2.1)),
+                                                              instance("wall2", "wall", translate(2.1, 0, 0) * rotateY(90))}));
+  for (int t : {1, 2})
+    ASSERT_EQ(runAobake("assemble " + q(layout) + " -o " + q(k.dir / ("t" + std::to_string(t))) + " -q --threads " + std::to_string(t)).code, 0);
+  json m = json::parse(readAll(k.dir / "t1" / "manifest.json"));
+  size_t compared = 0;
+  for (const auto& e : m["instances"]) {
+    if (!e["written"].get<bool>()) continue;
+    std::string f = e["map"];
+    ExrImage a = readExr(k.dir / "t1" / f), b = readExr(k.dir / "t2" / f);
+    EXPECT_EQ(0, std::memcmp(a.planes[0].data(), b.planes[0].data(), a.planes[0].size() * 4)) << f;
+    EXPECT_EQ(readAll(k.dir / "t1" / (e["name"].get<std::string>() + ".ao.png")),
+              readAll(k.dir / "t2" / (e["name"].get<std::string>() + ".ao.png")));
+    ++compared;
+  }
+  EXPECT_GE(compared, 2u);
+}
+
+TEST(Assembly, ManifestNamesNeighboursAndCounts) {
+  Kit k = bakeKit("asm-manifest", 2.0f, 12);
+  fs::path layout = writeLayout(k, "level.json", json::array({instance("floor", "floor", glm::dmat4(1.0)),
+                                                              instance("wall", "wall", translate(0, 0, -2.1)),
+                                                              instance("far-floor", "floor", translate(100, 0, 0))}));
+  RunResult r = runAobake("assemble " + q(layout) + " -o " + q(k.dir / "out") + " --json -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  json m = json::parse(r.out);
+  EXPECT_EQ(m["instances"][0]["neighbours"], json::array({"wall"}));
+  EXPECT_GT(m["instances"][0]["changedTexels"].get<size_t>(), 100u);
+  EXPECT_LT(m["instances"][0]["minV"].get<double>(), 0.7);
+  EXPECT_EQ(m["instances"][1]["neighbours"], json::array({"floor"}));  // the floor's grid reaches the wall's base
+  EXPECT_EQ(m["instances"][2]["written"], false);
+  EXPECT_EQ(m["instances"][2]["map"], "../baked/floor.ao.exr");
+  EXPECT_GT(m["evaluationsPerSecond"].get<double>(), 0.0);
+  EXPECT_TRUE(fs::exists(k.dir / "out" / "floor.ao.png"));
+}
+
+TEST(Assembly, TclipTableGivesNearlyTheClosedForm) {
+  Kit k = bakeKit("asm-table", 2.0f, 12);
+  fs::path layout = writeLayout(k, "level.json", json::array({instance("floor", "floor", glm::dmat4(1.0)),
+                                                              instance("wall", "wall", translate(0, 0, -2.1))}));
+  ASSERT_EQ(runAobake("tclip -o " + q(k.dir / "t.exr") + " --size 64").code, 0);
+  AssembleOptions o;
+  o.tclipFile = k.dir / "t.exr";
+  assembleLevel(layout, k.dir / "table", o);
+  FloorMap closed = floorMap(k, assemble(k, layout, "closed"), "floor");
+  FloorMap table = floorMap(k, k.dir / "table", "floor");
+  double worst = 0;
+  for (size_t i = 0; i < closed.V.size(); ++i) worst = std::max(worst, double(std::fabs(closed.V[i] - table.V[i])));
+  EXPECT_GT(worst, 0.0);   // it is a different evaluation
+  EXPECT_LT(worst, 3e-3);  // within the table's bilinear error (1.4e-3) per neighbour
+}
