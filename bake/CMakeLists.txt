@@ -4,6 +4,7 @@ add_library(aobake_core STATIC
   ao_grid.cpp
   box_index.cpp
   compositor.cpp
+  map_compare.cpp
   gutter.cpp
   progress.cpp
   memory_budget.cpp
@@ -26,5 +27,6 @@ add_library(aobake_pipeline STATIC
   block_bake.cpp
   level_assembly.cpp
   reference_bake.cpp
+  compare_outputs.cpp
 )
 target_link_libraries(aobake_pipeline PUBLIC aobake_bake aobake_formats)

@@ -20,6 +20,7 @@ Runner addInspectCommand(CLI::App& app);
 Runner addTclipCommand(CLI::App& app);
 Runner addAssembleCommand(CLI::App& app);
 Runner addReferenceCommand(CLI::App& app);
+Runner addCompareCommand(CLI::App& app);
 
 // "inf" (any case) or a positive number.
 float parseDistance(const std::string& s);

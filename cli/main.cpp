@@ -84,6 +84,7 @@ int main(int argc, char** argv) {
   add(&cli::addBakeCommand);
   add(&cli::addAssembleCommand);
   add(&cli::addReferenceCommand);
+  add(&cli::addCompareCommand);
   add(&cli::addTclipCommand);
   add(&cli::addInspectCommand);
 

@@ -9,6 +9,7 @@ add_library(aobake_formats STATIC
   gltf_writer.cpp
   grid_file.cpp
   level_gltf.cpp
+  heatmap.cpp
   layout.cpp
   baked_block.cpp
 )
