@@ -19,6 +19,7 @@ add_library(aobake_bake STATIC
   ao_bake.cpp
   grid_bake.cpp
   level_scene.cpp
+  uv_quality.cpp
 )
 target_link_libraries(aobake_bake PUBLIC aobake_core embree TBB::tbb)
 
@@ -28,5 +29,16 @@ add_library(aobake_pipeline STATIC
   level_assembly.cpp
   reference_bake.cpp
   compare_outputs.cpp
+  preview_render.cpp
 )
-target_link_libraries(aobake_pipeline PUBLIC aobake_bake aobake_formats)
+target_link_libraries(aobake_pipeline PUBLIC aobake_bake aobake_formats aobake_unwrap)
+
+# aobake_unwrap: lightmap UVs (charts, LSCM through CGAL with Eigen, packing, the glTF copy).
+find_package(CGAL REQUIRED)
+find_package(Eigen3 3.1 REQUIRED NO_MODULE)
+add_library(aobake_unwrap STATIC
+  uv_unwrap.cpp
+  uv_lscm.cpp
+)
+target_link_libraries(aobake_unwrap PUBLIC aobake_bake aobake_formats PRIVATE CGAL::CGAL Eigen3::Eigen)
+set_source_files_properties(uv_lscm.cpp PROPERTIES COMPILE_DEFINITIONS CGAL_EIGEN3_ENABLED)

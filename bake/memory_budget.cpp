@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -11,6 +12,15 @@
 namespace aobake {
 
 size_t availableMemoryBytes() {
+  // AOBAKE_MEMORY_LIMIT (bytes, or with a K/M/G suffix) caps what aobake may use, e.g. on a shared build
+  // machine (and lets tests exercise the check).
+  if (const char* env = std::getenv("AOBAKE_MEMORY_LIMIT")) {
+    char* end = nullptr;
+    double v = std::strtod(env, &end);
+    if (end && *end) v *= (*end == 'K' || *end == 'k') ? 1024.0 : (*end == 'M' || *end == 'm') ? 1048576.0
+                          : (*end == 'G' || *end == 'g') ? 1073741824.0 : 1.0;
+    if (v > 0) return size_t(v);
+  }
   std::ifstream f("/proc/meminfo");
   std::string key;
   size_t kb;

@@ -21,6 +21,8 @@ Runner addTclipCommand(CLI::App& app);
 Runner addAssembleCommand(CLI::App& app);
 Runner addReferenceCommand(CLI::App& app);
 Runner addCompareCommand(CLI::App& app);
+Runner addUnwrapCommand(CLI::App& app);
+Runner addPreviewCommand(CLI::App& app);
 
 // "inf" (any case) or a positive number.
 float parseDistance(const std::string& s);

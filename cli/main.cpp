@@ -85,8 +85,10 @@ int main(int argc, char** argv) {
   add(&cli::addAssembleCommand);
   add(&cli::addReferenceCommand);
   add(&cli::addCompareCommand);
+  add(&cli::addPreviewCommand);
   add(&cli::addTclipCommand);
   add(&cli::addInspectCommand);
+  add(&cli::addUnwrapCommand);
 
   std::string helpTopic;
   CLI::App* help = app.add_subcommand("help", "Show the help of a command");

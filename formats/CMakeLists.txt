@@ -12,6 +12,7 @@ add_library(aobake_formats STATIC
   heatmap.cpp
   layout.cpp
   baked_block.cpp
+  gltf_uv_writer.cpp
 )
 target_include_directories(aobake_formats PUBLIC ${PROJECT_SOURCE_DIR} /usr/include/stb)
 target_link_libraries(aobake_formats PUBLIC aobake_core nlohmann_json::nlohmann_json OpenEXR::OpenEXR

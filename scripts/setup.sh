@@ -10,6 +10,7 @@ PACKAGES=(
   libembree-dev libtbb-dev libopenmesh-dev libopenimageio-dev openimageio-tools libopenexr-dev
   libtinygltf-dev libstb-dev libglm-dev libcli11-dev nlohmann-json3-dev libxxhash-dev
   libpng-dev libgtest-dev libbenchmark-dev
+  libcgal-dev libeigen3-dev
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -1,0 +1,242 @@
+// The stiff and extreme cases of DESIGN.md section 6 that no other test file covers, each a named test
+// that ends in a finite documented result or a clear error. README "Stiff and extreme cases" maps every
+// case to its test.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <nlohmann/json.hpp>
+
+#include "bake/ao_bake.h"
+#include "bake/block_bake.h"
+#include "bake/compare_outputs.h"
+#include "bake/level_assembly.h"
+#include "bake/reference_bake.h"
+#include "bake/texel_raster.h"
+#include "cli_runner.h"
+#include "formats/exr_io.h"
+#include "formats/gltf_reader.h"
+#include "formats/gltf_writer.h"
+#include "formats/grid_file.h"
+#include "mesh_builders.h"
+
+namespace fs = std::filesystem;
+using namespace aobake;
+using namespace aobake::test;
+using nlohmann::json;
+
+namespace {
+
+void expectFiniteMap(const fs::path& exr) {
+  ExrImage img = readExr(exr);
+  for (float v : img.planes[0]) {
+    ASSERT_TRUE(std::isfinite(v)) << exr;
+    ASSERT_GE(v, 0.0f) << exr;
+    ASSERT_LE(v, 1.0f) << exr;
+  }
+}
+
+// Floor (4 x 4 quad) and wall (closed slab) blocks scaled by s, baked with D = 2 s.
+struct Pair {
+  fs::path dir;
+};
+
+Pair bakePair(const std::string& name, float s, int gridPoints = 12) {
+  Pair p{scratchDir(name)};
+  BlockMesh floor, wall;
+  addQuad(floor, {-2, 0, -2}, {0, 0, 4}, {4, 0, 0}, {0, 0, 1, 1});
+  addBox(wall, {-2, 0, -0.1f}, {2, 2, 0.1f}, false);
+  transformMesh(floor, s);
+  transformMesh(wall, s);
+  writeGlb(p.dir / "floor.glb", floor);
+  writeGlb(p.dir / "wall.glb", wall);
+  BakeOptions o;
+  o.resolution = 32, o.samples = 64, o.distance = 2.0f * s, o.gridPoints = gridPoints, o.gridSamples = 256;
+  bakeBlockFile(p.dir / "floor.glb", p.dir / "baked", o);
+  bakeBlockFile(p.dir / "wall.glb", p.dir / "baked", o);
+  return p;
+}
+
+fs::path layout(const Pair& p, const std::string& file, const json& instances) {
+  writeText(p.dir / file, json({{"version", 1},
+                                {"blocks", {{"floor", "baked/floor.bake.json"}, {"wall", "baked/wall.bake.json"}}},
+                                {"instances", instances}}).dump());
+  return p.dir / file;
+}
+
+std::vector<float> instanceMap(const fs::path& manifestDir, const std::string& name) {
+  json m = json::parse(readAll(manifestDir / "manifest.json"));
+  for (const auto& e : m["instances"])
+    if (e["name"] == name) return readExr(manifestDir / e["map"].get<std::string>()).planes[0];
+  ADD_FAILURE() << "no instance " << name;
+  return {};
+}
+
+}  // namespace
+
+TEST(Stiff, TinyAndHugeBlocksAssembleLikeUnitOnes) {
+  // The same floor-and-wall level at 1 m, 1e-4 m and 1e4 m (D scaled alike) gives the same maps.
+  std::vector<std::vector<float>> maps;
+  for (float s : {1.0f, 1e-4f, 1e4f}) {
+    Pair p = bakePair("stiff-scale-" + std::to_string(int(std::log10(s))), s);
+    fs::path l = layout(p, "level.json", json::array({{{"name", "floor"}, {"block", "floor"}},
+                                                      {{"name", "wall"}, {"block", "wall"}, {"translation", {0, 0, -2.1 * s}}}}));
+    assembleLevel(l, p.dir / "out", {});
+    maps.push_back(instanceMap(p.dir / "out", "floor"));
+    expectFiniteMap(p.dir / "baked" / "wall.ao.exr");
+  }
+  double worst = 0, darkest = 1;
+  for (size_t k = 1; k < maps.size(); ++k)
+    for (size_t i = 0; i < maps[0].size(); ++i) worst = std::max(worst, double(std::fabs(maps[k][i] - maps[0][i])));
+  for (float v : maps[0]) darkest = std::min(darkest, double(v));
+  EXPECT_LT(darkest, 0.7);     // the wall reaches the floor
+  EXPECT_LE(worst, 2.0 / 64);  // a ray or two per texel may flip at grazing angles; nothing else changes
+}
+
+TEST(Stiff, TwoPointGridsBakeAndComposite) {
+  // A 2 x 2 x 2 grid has only border points; with a finite D they lie D away from the block and hold
+  // A = 0: the grid casts nothing, and the floor keeps its block's map (documented, finite).
+  Pair p = bakePair("stiff-2point", 1.0f, /*gridPoints=*/2);
+  GridFile g = readGridFile(p.dir / "baked" / "wall.grid.exr");
+  EXPECT_EQ(g.grid.res, glm::ivec3(2, 2, 2));
+  for (float a : g.grid.A) EXPECT_EQ(a, 0.0f);
+  fs::path l = layout(p, "level.json", json::array({{{"name", "floor"}, {"block", "floor"}},
+                                                    {{"name", "wall"}, {"block", "wall"}, {"translation", {0, 0, -2.1}}}}));
+  json m = assembleLevel(l, p.dir / "out", {});
+  EXPECT_EQ(m["instances"][0]["written"], false);
+  EXPECT_EQ(instanceMap(p.dir / "out", "floor"), readExr(p.dir / "baked" / "floor.ao.exr").planes[0]);
+}
+
+TEST(Stiff, TwoInstancesInTheSamePlace) {
+  // Each sees the other's grid fully: the compositing rule treats them as independent occluders and
+  // darkens both (documented); the result stays finite and in [0, 1], and the reference does not care.
+  Pair p = bakePair("stiff-same-place", 1.0f);
+  fs::path l = layout(p, "level.json", json::array({{{"name", "w1"}, {"block", "wall"}}, {{"name", "w2"}, {"block", "wall"}}}));
+  json m = assembleLevel(l, p.dir / "out", {});
+  EXPECT_EQ(m["totals"]["written"], 2);
+  expectFiniteMap(p.dir / "out" / "w1.ao.exr");
+  referenceLevel(l, p.dir / "ref", {});
+  expectFiniteMap(p.dir / "ref" / "w1.ao.exr");
+}
+
+TEST(Stiff, ReceiverBehindAThinWall) {
+  // A floor lies behind a wall (the wall's back face looks at nothing on the floor's side, the floor is in
+  // the wall's grid box but faces away from the occluded directions' cone): the directional variant casts
+  // little occlusion there, the simple one casts A.
+  Pair p = bakePair("stiff-behind", 1.0f);
+  // The floor stands upright behind the wall (normal -z), 0.3 m behind its back face.
+  glm::dmat4 m = glm::translate(glm::dmat4(1.0), glm::dvec3(0, 2, -0.4)) *
+                 glm::rotate(glm::dmat4(1.0), glm::radians(-90.0), glm::dvec3(1, 0, 0));
+  std::vector<double> mv(16);
+  std::memcpy(mv.data(), &m[0][0], 16 * 8);
+  fs::path l = layout(p, "level.json", json::array({{{"name", "floor"}, {"block", "floor"}, {"matrix", mv}},
+                                                    {{"name", "wall"}, {"block", "wall"}}}));
+  assembleLevel(l, p.dir / "dir", {});
+  AssembleOptions simple;
+  simple.model = OcclusionModel::Simple;
+  assembleLevel(l, p.dir / "simple", simple);
+  referenceLevel(l, p.dir / "ref", {});
+  auto mean = [](const std::vector<float>& v) {
+    double s = 0;
+    for (float x : v) s += x;
+    return s / v.size();
+  };
+  double d = mean(instanceMap(p.dir / "dir", "floor")), s = mean(instanceMap(p.dir / "simple", "floor")),
+         r = mean(instanceMap(p.dir / "ref", "floor"));
+  std::printf("behind a thin wall: mean V directional %.4f simple %.4f reference %.4f\n", d, s, r);
+  EXPECT_GT(r, 0.99);                            // the floor faces away from the wall: nothing occludes it
+  EXPECT_LT(std::fabs(d - r), std::fabs(s - r));  // the direction keeps the wall's shadow on its own side
+  EXPECT_GT(d, 0.9);
+}
+
+// Non-uniform scale stretches a grid, and the solid-angle fractions it stores are then only approximately
+// those of the stretched block: the error grows (RMS 0.069 here against 0.014 for the unscaled floor and wall
+// of Assembly.FloorAgainstWallMatchesQuadratureOfTheTruth) but stays finite and bounded.
+TEST(Stiff, NonUniformAndNegativeScaleStayCloseToTheReference) {
+  Pair p = bakePair("stiff-scale-xyz", 1.0f, 16);
+  fs::path l = layout(p, "level.json", json::array({{{"name", "floor"}, {"block", "floor"}, {"scale", {1.5, 1, -0.75}}},
+                                                    {{"name", "wall"}, {"block", "wall"}, {"translation", {0, 0, -1.701}},
+                                                     {"scale", {-1, 0.6, 2}}}}));
+  assembleLevel(l, p.dir / "asm", {});
+  referenceLevel(l, p.dir / "ref", {});
+  json c = compareOutputs(p.dir / "asm" / "manifest.json", p.dir / "ref" / "manifest.json", {});
+  std::printf("non-uniform and negative scale: RMS %.4f max %.4f\n", c["overall"]["rms"].get<double>(),
+              c["overall"]["maxAbs"].get<double>());
+  EXPECT_LT(c["overall"]["rms"].get<double>(), 0.1);
+  expectFiniteMap(p.dir / "asm" / "floor.ao.exr");
+  expectFiniteMap(p.dir / "asm" / "wall.ao.exr");
+}
+
+TEST(Stiff, NonManifoldMeshBakes) {
+  // Three fins sharing one edge (an edge with three faces) and no normals: OpenMesh cannot hold it as a
+  // manifold; the loader computes normals per face there and the bake is finite.
+  fs::path d = scratchDir("stiff-nonmanifold");
+  json j = json::parse(R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],
+    "meshes":[{"name":"Fins","primitives":[{"attributes":{"POSITION":0,"TEXCOORD_0":1},"indices":2}]}]})");
+  std::vector<float> pos = {0, 0, 0, 0, 1, 0, 1, 0, 0, -1, 0, 0, 0, 0, 1};
+  std::vector<float> uv = {0.5f, 0.1f, 0.5f, 0.9f, 0.9f, 0.1f, 0.1f, 0.1f, 0.5f, 0.5f};
+  std::vector<uint16_t> idx = {0, 2, 1, 0, 1, 3, 0, 4, 1, 0, 0, 0};  // the last triangle is degenerate
+  std::vector<uint8_t> bin;
+  auto add = [&](const void* p, size_t n) { bin.insert(bin.end(), (const uint8_t*)p, (const uint8_t*)p + n); };
+  add(pos.data(), 60), add(uv.data(), 40), add(idx.data(), 24);
+  j["accessors"] = json::parse(R"([{"bufferView":0,"componentType":5126,"count":5,"type":"VEC3","min":[-1,0,0],"max":[1,1,1]},
+    {"bufferView":1,"componentType":5126,"count":5,"type":"VEC2"},{"bufferView":2,"componentType":5123,"count":12,"type":"SCALAR"}])");
+  j["bufferViews"] = json::parse(R"([{"buffer":0,"byteOffset":0,"byteLength":60},{"buffer":0,"byteOffset":60,"byteLength":40},
+    {"buffer":0,"byteOffset":100,"byteLength":24}])");
+  j["buffers"] = {{{"byteLength", bin.size()}}};
+  std::vector<uint8_t> glb = makeGlb(j.dump(), bin);
+  std::ofstream(d / "fins.glb", std::ios::binary).write((const char*)glb.data(), std::streamsize(glb.size()));
+  GltfLoadResult r = loadGltf(d / "fins.glb");
+  EXPECT_EQ(r.mesh.triangles.size(), 3u);
+  EXPECT_EQ(r.degenerateTriangles, 1u);
+  EXPECT_EQ(r.computedNormals, 1u);
+  for (const auto& n : r.mesh.normals) EXPECT_NEAR(glm::length(n), 1.0f, 1e-5);
+  RunResult b = runAobake("bake " + q(d / "fins.glb") + " -o " + q(d / "out") + " --resolution 16 --samples 16 --grid 4 --grid-samples 16 -q --allow-overlap");
+  if (b.code == 2) b = runAobake("bake " + q(d / "fins.glb") + " -o " + q(d / "out") + " --resolution 16 --samples 16 --grid 4 --grid-samples 16 -q");
+  ASSERT_EQ(b.code, 0) << b.err;
+  expectFiniteMap(d / "out" / "fins.ao.exr");
+}
+
+TEST(Stiff, OneByOneMapBakes) {
+  fs::path d = scratchDir("stiff-1x1");
+  BlockMesh m;
+  addBox(m, {-1, 0, -1}, {1, 2, 1}, false);
+  writeGlb(d / "box.glb", m);
+  RunResult r = runAobake("bake " + q(d / "box.glb") + " -o " + q(d / "out") + " --resolution 1 --samples 8 --grid 2 --grid-samples 8 -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  ExrImage img = readExr(d / "out" / "box.ao.exr");
+  EXPECT_EQ(img.width, 1);
+  expectFiniteMap(d / "out" / "box.ao.exr");
+}
+
+TEST(Stiff, HugeMapsAreCheckedUpFront) {
+  // 8192 x 8192 with 4 x 4 supersampling needs far more than the 1 GiB allowed here: a clear error, exit 3,
+  // before anything is allocated or written.
+  fs::path d = scratchDir("stiff-8192");
+  BlockMesh m;
+  addQuad(m, {0, 0, 0}, {0, 0, 1}, {1, 0, 0});
+  writeGlb(d / "quad.glb", m);
+  RunResult r = runAobake("bake " + q(d / "quad.glb") + " -o " + q(d / "out") + " --resolution 8192 --ss 4 -q");
+  if (r.code == 0) GTEST_SKIP() << "this machine has the memory for it";
+  EXPECT_EQ(r.code, 3) << r.err;
+  std::string cmd = "AOBAKE_MEMORY_LIMIT=1G '" + std::string(AOBAKE_BINARY) + "' bake " + q(d / "quad.glb") + " -o " +
+                    q(d / "out3") + " --resolution 8192 -q 2> " + q(d / "err.txt");
+  int status = std::system(cmd.c_str());
+  EXPECT_EQ(WEXITSTATUS(status), 3);
+  std::string err = readAll(d / "err.txt");
+  EXPECT_NE(err.find("8192x8192 needs about"), std::string::npos) << err;
+  EXPECT_NE(err.find("GiB"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(d / "out3"));
+  // Beyond the documented cap of 16384.
+  EXPECT_EQ(runAobake("bake " + q(d / "quad.glb") + " -o " + q(d / "out4") + " --resolution 20000 -q").code, 3);
+}
+
+TEST(Stiff, EmptyLayoutWritesAnEmptyManifest) {
+  Pair p = bakePair("stiff-empty", 1.0f, 4);
+  fs::path l = layout(p, "empty.json", json::array());
+  json m = assembleLevel(l, p.dir / "out", {});
+  EXPECT_EQ(m["totals"]["instances"], 0);
+  EXPECT_TRUE(fs::exists(p.dir / "out" / "manifest.json"));
+}
