@@ -35,6 +35,14 @@ std::vector<uint8_t> readMask(const fs::path& file, int w, int h) {
   return m;
 }
 
+// Leaves out the texels the truth B finds (nearly) fully occluded, when asked.
+void hideDark(std::vector<uint8_t>& mask, const std::vector<float>& B, double below) {
+  if (!(below > 0)) return;
+  if (mask.empty()) mask.assign(B.size(), 1);
+  for (size_t i = 0; i < B.size(); ++i)
+    if (B[i] < below) mask[i] = 0;
+}
+
 bool isManifest(const fs::path& p) {
   std::string e = p.extension().string();
   std::transform(e.begin(), e.end(), e.begin(), ::tolower);
@@ -56,6 +64,7 @@ json compareOutputs(const fs::path& a, const fs::path& b, const CompareOptions& 
   json out;
   out["a"] = pathString(a);
   out["b"] = pathString(b);
+  if (opt.hiddenBelow > 0) out["hiddenBelow"] = opt.hiddenBelow;
   std::vector<HeatTile> tiles;
   if (isManifest(a) != isManifest(b)) throw InputError("compare: give two maps or two manifests, not one of each");
   if (!isManifest(a)) {
@@ -76,6 +85,7 @@ json compareOutputs(const fs::path& a, const fs::path& b, const CompareOptions& 
     }
     std::vector<uint8_t> mask;
     if (!maskFile.empty()) mask = readMask(maskFile, wa, ha);
+    hideDark(mask, B, opt.hiddenBelow);
     out["mask"] = maskFile.empty() ? "none (all texels)" : pathString(maskFile);
     MapComparison c;
     c.add(A.data(), B.data(), mask.empty() ? nullptr : mask.data(), A.size());
@@ -109,7 +119,8 @@ json compareOutputs(const fs::path& a, const fs::path& b, const CompareOptions& 
           json r = readJsonFile(report);
           masks[block] = readMask(report.parent_path() / fs::u8path(r.at("outputs").at("position").get<std::string>()), wa, ha);
         }
-        const auto& mask = masks[block];
+        std::vector<uint8_t> mask = masks[block];
+        hideDark(mask, B, opt.hiddenBelow);
         MapComparison c;
         c.add(A.data(), B.data(), mask.data(), A.size());
         all.add(A.data(), B.data(), mask.data(), A.size());

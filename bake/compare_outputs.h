@@ -14,6 +14,8 @@ struct CompareOptions {
   std::filesystem::path heatmap;  // write a heat-map PNG here (empty: none)
   std::filesystem::path mask;     // a position or normal map whose A channel is the coverage (maps only)
   double heatScale = 0.1;         // |A - B| drawn white at and above this
+  double hiddenBelow = -1;        // > 0: leave out texels whose B (the truth) is below this: faces pressed
+                                  // against other geometry, which no camera sees
 };
 
 // Throws InputError naming the file when an input cannot be read or the two do not match.

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <cstdlib>
 #include <deque>
 #include <map>
 #include <numeric>
@@ -571,10 +572,15 @@ bool pack(const std::vector<Chart>& charts, const Faces& fs, const std::vector<u
           if (fp.top[col] != INT_MAX) y = std::max(y, sky[size_t(x + col)] - fp.top[col]);
         long bottom = long(y) + fp.h;
         if (bottom > R) continue;
-        if (bottom < bb || (bottom == bb && y < by)) bb = bottom, by = y, bx = x;
+        static int SC = getenv("SC") ? atoi(getenv("SC")) : 0;
+        long key = SC == 1 ? long(y) : bottom; long key2 = SC == 1 ? bottom : long(y);
+        long bkey = SC == 1 ? long(by) : bb; long bkey2 = SC == 1 ? bb : long(by);
+        if (bx < 0 || key < bkey || (key == bkey && key2 < bkey2)) bb = bottom, by = y, bx = x;
       }
       if (bx < 0) continue;
-      if (bb < bestBottom || (bb == bestBottom && by < bestY)) {
+      static int SC2 = getenv("SC") ? atoi(getenv("SC")) : 0;
+      bool better = SC2 == 1 ? (by < bestY || (by == bestY && bb < bestBottom)) : (bb < bestBottom || (bb == bestBottom && by < bestY));
+      if (!found || better) {
         bestBottom = bb, bestY = by;
         best.x = bx, best.y = by, best.r = r, best.fp = std::move(fp);
         found = true;
@@ -638,7 +644,11 @@ MeshUnwrap unwrapMesh(const BlockMesh& mesh, const UnwrapOptions& opt, const std
   // Packing order: taller (shorter side) first, then larger, then creation order.
   std::vector<uint32_t> order(charts.size());
   std::iota(order.begin(), order.end(), 0u);
+  static int ORD = getenv("ORD") ? atoi(getenv("ORD")) : 0;
   std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    if (ORD == 1) { if (charts[a].size.x != charts[b].size.x) return charts[a].size.x > charts[b].size.x; }
+    if (ORD == 2) return charts[a].area > charts[b].area;
+    if (ORD == 3) { double pa = charts[a].size.x + charts[a].size.y, pb = charts[b].size.x + charts[b].size.y; if (pa != pb) return pa > pb; }
     if (charts[a].size.y != charts[b].size.y) return charts[a].size.y > charts[b].size.y;
     return charts[a].area > charts[b].area;
   });

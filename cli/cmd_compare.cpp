@@ -12,7 +12,7 @@ namespace {
 
 struct CompareArgs {
   std::string a, b, heatmap, mask;
-  double scale = 0.1;
+  double scale = 0.1, hidden = -1;
   bool json = false;
 };
 
@@ -27,6 +27,7 @@ int runCompare(const CompareArgs& a) {
   o.heatmap = fs::u8path(a.heatmap);
   o.mask = fs::u8path(a.mask);
   o.heatScale = a.scale;
+  o.hiddenBelow = a.hidden;
   nlohmann::json r = compareOutputs(fs::u8path(a.a), fs::u8path(a.b), o);
   if (a.json) {
     std::printf("%s\n", r.dump(2).c_str());
@@ -54,6 +55,8 @@ Runner addCompareCommand(CLI::App& app) {
   c->add_option("--heatmap", a->heatmap, "Write a heat map of |A - B| with a legend (PNG)");
   c->add_option("--heat-scale", a->scale, "|A - B| drawn white at and above this")->default_val(0.1);
   c->add_option("--mask", a->mask, "For maps: a position or normal map whose A channel is the coverage (default: NAME.position.exr beside A)");
+  c->add_option("--hidden-below", a->hidden,
+                "Leave out texels where B (the truth) is below this value: faces pressed against other geometry");
   c->add_flag("--json", a->json, "Print the figures as JSON");
   return [a](const Context&) { return runCompare(*a); };
 }

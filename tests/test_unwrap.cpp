@@ -749,3 +749,89 @@ TEST(Unwrap, SampleKit) {
     printFigures("kit/" + name, r);
   }
 }
+
+namespace {
+
+void addTorus(BlockMesh& m, float R, float r, int seg, int rings) {
+  uint32_t src = addSource(m);
+  uint32_t base = uint32_t(m.positions.size());
+  for (int j = 0; j < rings; ++j)
+    for (int i = 0; i < seg; ++i) {
+      float u = 2.0f * float(M_PI) * i / seg, v = 2.0f * float(M_PI) * j / rings;
+      glm::vec3 c(R * std::cos(u), 0, -R * std::sin(u));
+      glm::vec3 n(std::cos(v) * std::cos(u), std::sin(v), -std::cos(v) * std::sin(u));
+      m.positions.push_back(c + r * n + glm::vec3(0, r, 0));
+      m.normals.push_back(n);
+      m.uvs.emplace_back(0, 0);
+    }
+  for (int j = 0; j < rings; ++j)
+    for (int i = 0; i < seg; ++i) {
+      uint32_t a = base + j * seg + i, b = base + j * seg + (i + 1) % seg, c = base + ((j + 1) % rings) * seg + i,
+               d = base + ((j + 1) % rings) * seg + (i + 1) % seg;
+      m.triangles.emplace_back(a, b, d), m.triSource.push_back(src);
+      m.triangles.emplace_back(a, d, c), m.triSource.push_back(src);
+    }
+}
+
+// A heightfield with pseudo-random heights (deterministic): rough, many charts and splits.
+void addRoughTerrain(BlockMesh& m, int n, float amp) {
+  uint32_t src = addSource(m);
+  uint32_t base = uint32_t(m.positions.size());
+  uint32_t state = 12345;
+  auto rnd = [&] { state = state * 1664525u + 1013904223u; return float(state >> 8) / float(1 << 24); };
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      m.positions.emplace_back(float(i) / n * 2, amp * rnd(), float(j) / n * 2);
+      m.normals.emplace_back(0, 1, 0);
+      m.uvs.emplace_back(0, 0);
+    }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      uint32_t a = base + j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+      m.triangles.emplace_back(a, c, d), m.triSource.push_back(src);
+      m.triangles.emplace_back(a, d, b), m.triSource.push_back(src);
+    }
+}
+
+}  // namespace
+
+TEST(Unwrap, HardCases) {
+  fs::path dir = scratchDir("unwrap-hard");
+  std::vector<std::pair<std::string, BlockMesh>> cases;
+  {
+    BlockMesh m;
+    addTorus(m, 1.0f, 0.3f, 48, 24);
+    cases.emplace_back("torus", std::move(m));
+  }
+  {
+    BlockMesh m;
+    addRoughTerrain(m, 40, 0.3f);
+    cases.emplace_back("rough", std::move(m));
+  }
+  {
+    // Three fins on one edge (non-manifold), a flipped quad glued to a box (inconsistent winding), slivers.
+    BlockMesh m;
+    addQuad(m, {0, 0, 0}, {1, 0, 0}, {0, 1, 0});
+    addQuad(m, {0, 0, 0}, {1, 0, 0}, {0, 0.7f, 0.7f});
+    addQuad(m, {0, 0, 0}, {1, 0, 0}, {0, -0.5f, 0.8f});
+    addBox(m, {2, 0, 0}, {3, 1, 1}, false);
+    addQuad(m, {2, 1, 0}, {0, 0, 1}, {1, 0, 0.0f});  // the box's top again, opposite winding
+    addQuad(m, {4, 0, 0}, {3, 0, 0}, {0, 0.001f, 0}, {}, 30, 1);  // slivers
+    cases.emplace_back("nonmanifold", std::move(m));
+  }
+  {
+    // A block far from the origin.
+    BlockMesh m;
+    addBox(m, {-1, 0, -1}, {1, 2, 1}, false);
+    addSphere(m, {0, 3, 0}, 1.0f, 24, 12);
+    transformMesh(m, 1.0f, {20000, 0, -35000});
+    cases.emplace_back("far", std::move(m));
+  }
+  for (auto& [name, m] : cases) {
+    SCOPED_TRACE(name);
+    m.uvs.clear();
+    fs::path in = writeBlock(dir, name, m);
+    UnwrapReport r = unwrapAndCheck(in, dir, name, /*hadUv=*/false, /*boxLike=*/false, /*validateOutput=*/false);
+    printFigures(name, r);
+  }
+}

@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# Regenerates docs/evaluation.md and its plots (error against run time of every method, measured in this
+# run). Installs what is missing (python3-matplotlib for the plots), builds, runs scripts/evaluate.py.
+# About 10 minutes on 2 cores. Usage: scripts/evaluate.sh [--quick]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+if ! /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
+  SUDO=""
+  [[ $(id -u) -eq 0 ]] || SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends python3-matplotlib >/dev/null
+fi
+exec /usr/bin/python3 scripts/evaluate.py "$@"
