@@ -9,7 +9,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <cstdlib>
 #include <deque>
 #include <map>
 #include <numeric>
@@ -468,16 +467,6 @@ void orientChart(Chart& c) {
 // ---------------------------------------------------------------------------------------------------
 // Packing.
 
-// Rotation r (quarter turns) of a point of a chart of size `size`, kept in [0, rotated size].
-inline dvec2 rotated(const dvec2& p, const dvec2& size, int r) {
-  switch (r) {
-    case 1: return dvec2(size.y - p.y, p.x);
-    case 2: return dvec2(size.x - p.x, size.y - p.y);
-    case 3: return dvec2(p.y, size.x - p.x);
-    default: return p;
-  }
-}
-
 struct Footprint {
   int w = 0, h = 0;           // columns and rows of the dilated footprint
   int shiftX = 0, shiftY = 0; // local texel of the footprint's first column / row
@@ -486,38 +475,95 @@ struct Footprint {
 
 constexpr double kSlack = 0.01;  // texels: conservative margin (float rounding of the final UVs)
 
-// The chart's texel footprint at scale s (texels per metre), rotation r, local offset o: per column the
-// first and last texel its triangles touch, dilated by G texels (Chebyshev).
-Footprint footprint(const Chart& c, const Faces& fs, double s, int r, int G, double o) {
-  (void)fs;
-  const dvec2 size = (r % 2) ? dvec2(c.size.y, c.size.x) : c.size;
-  const int gw = int(std::ceil(size.x * s + 2 * o)) + 2;
-  std::vector<int> top0(size_t(gw), INT_MAX), bot0(size_t(gw), INT_MIN);
-  std::vector<dvec2> q(c.uv.size());
-  for (size_t v = 0; v < q.size(); ++v) q[v] = rotated(c.uv[v], c.size, r) * s + dvec2(o);
+// A chart at scale s (texels per metre) in its local texel grid of gw x gh texels: q = uv * s + o. Per
+// column the first and last texel its triangles touch, and per row the first and last column: enough to
+// derive the column profiles of all four quarter turns exactly, since a quarter turn about the grid maps
+// texels onto texels.
+struct ChartRaster {
+  int gw = 0, gh = 0;
+  double o = 0, s = 0;
+  std::vector<int> colTop, colBot, rowLeft, rowRight;  // INT_MAX / INT_MIN where empty
+};
+
+// The touched range along axis b of the strip [k - slack, k + 1 + slack] along axis a, per strip k.
+void stripRanges(const Chart& c, const std::vector<dvec2>& q, int a, int n, std::vector<int>& lo, std::vector<int>& hi) {
+  const int b = 1 - a;
+  lo.assign(size_t(n), INT_MAX);
+  hi.assign(size_t(n), INT_MIN);
   for (const auto& cor : c.corner) {
     const dvec2 p[3] = {q[cor[0]], q[cor[1]], q[cor[2]]};
-    double x0 = std::min({p[0].x, p[1].x, p[2].x}), x1 = std::max({p[0].x, p[1].x, p[2].x});
-    int ca = std::max(0, int(std::floor(x0 - kSlack))), cb = std::min(gw - 1, int(std::floor(x1 + kSlack)));
-    for (int col = ca; col <= cb; ++col) {
-      const double xa = col - kSlack, xb = col + 1 + kSlack;
+    const double x0 = std::min({p[0][a], p[1][a], p[2][a]}), x1 = std::max({p[0][a], p[1][a], p[2][a]});
+    const int ka = std::max(0, int(std::floor(x0 - kSlack))), kb = std::min(n - 1, int(std::floor(x1 + kSlack)));
+    for (int k = ka; k <= kb; ++k) {
+      const double xa = k - kSlack, xb = k + 1 + kSlack;
       double ylo = INFINITY, yhi = -INFINITY;
       for (int e = 0; e < 3; ++e) {
-        const dvec2 &a = p[e], &b = p[(e + 1) % 3];
-        if (a.x >= xa && a.x <= xb) ylo = std::min(ylo, a.y), yhi = std::max(yhi, a.y);
-        for (double X : {xa, xb}) {
-          if ((a.x < X && b.x > X) || (a.x > X && b.x < X)) {
-            double y = a.y + (b.y - a.y) * (X - a.x) / (b.x - a.x);
+        const dvec2 &u = p[e], &v = p[(e + 1) % 3];
+        if (u[a] >= xa && u[a] <= xb) ylo = std::min(ylo, u[b]), yhi = std::max(yhi, u[b]);
+        for (double X : {xa, xb})
+          if ((u[a] < X && v[a] > X) || (u[a] > X && v[a] < X)) {
+            const double y = u[b] + (v[b] - u[b]) * (X - u[a]) / (v[a] - u[a]);
             ylo = std::min(ylo, y), yhi = std::max(yhi, y);
           }
-        }
       }
       if (ylo > yhi) continue;
-      top0[col] = std::min(top0[col], int(std::floor(ylo - kSlack)));
-      bot0[col] = std::max(bot0[col], int(std::floor(yhi + kSlack)));
+      lo[size_t(k)] = std::min(lo[size_t(k)], int(std::floor(ylo - kSlack)));
+      hi[size_t(k)] = std::max(hi[size_t(k)], int(std::floor(yhi + kSlack)));
     }
   }
-  // Dilate by G: columns within G, rows +- G.
+}
+
+ChartRaster rasterChart(const Chart& c, double s, double o) {
+  ChartRaster r;
+  r.s = s, r.o = o;
+  r.gw = int(std::ceil(c.size.x * s + 2 * o)) + 2;
+  r.gh = int(std::ceil(c.size.y * s + 2 * o)) + 2;
+  std::vector<dvec2> q(c.uv.size());
+  for (size_t v = 0; v < q.size(); ++v) q[v] = c.uv[v] * s + dvec2(o);
+  stripRanges(c, q, 0, r.gw, r.colTop, r.colBot);
+  stripRanges(c, q, 1, r.gh, r.rowLeft, r.rowRight);
+  return r;
+}
+
+// Local texel coordinates of a chart point after r quarter turns (counter-clockwise in UV) in the grid.
+inline dvec2 turned(const ChartRaster& cr, const dvec2& uv, int r) {
+  const dvec2 q = uv * cr.s + dvec2(cr.o);
+  switch (r) {
+    case 1: return dvec2(cr.gh - q.y, q.x);
+    case 2: return dvec2(cr.gw - q.x, cr.gh - q.y);
+    case 3: return dvec2(q.y, cr.gw - q.x);
+    default: return q;
+  }
+}
+
+// The footprint after r quarter turns, dilated by G texels (Chebyshev) and trimmed to its extent.
+Footprint footprint(const ChartRaster& cr, int r, int G) {
+  const int gw = (r % 2) ? cr.gh : cr.gw, gh = (r % 2) ? cr.gw : cr.gh;
+  std::vector<int> top0(size_t(gw), INT_MAX), bot0(size_t(gw), INT_MIN);
+  for (int c = 0; c < gw; ++c) {
+    int t = INT_MAX, b = INT_MIN;
+    switch (r) {
+      case 0: t = cr.colTop[c], b = cr.colBot[c]; break;
+      case 1: {  // (i, j) -> (gh0 - 1 - j, i)
+        int j = cr.gh - 1 - c;
+        t = cr.rowLeft[j], b = cr.rowRight[j];
+        break;
+      }
+      case 2: {  // (i, j) -> (gw0 - 1 - i, gh0 - 1 - j)
+        int i = cr.gw - 1 - c;
+        if (cr.colTop[i] != INT_MAX) t = cr.gh - 1 - cr.colBot[i], b = cr.gh - 1 - cr.colTop[i];
+        break;
+      }
+      default: {  // (i, j) -> (j, gw0 - 1 - i)
+        int j = c;
+        if (cr.rowLeft[j] != INT_MAX) t = cr.gw - 1 - cr.rowRight[j], b = cr.gw - 1 - cr.rowLeft[j];
+        break;
+      }
+    }
+    if (t == INT_MAX) continue;
+    top0[c] = t, bot0[c] = b;
+  }
+  (void)gh;
   Footprint f;
   std::vector<int> top(size_t(gw), INT_MAX), bot(size_t(gw), INT_MIN);
   for (int col = 0; col < gw; ++col) {
@@ -549,11 +595,13 @@ Footprint footprint(const Chart& c, const Faces& fs, double s, int r, int G, dou
 struct Placement {
   int x = 0, y = 0, r = 0;
   Footprint fp;
+  ChartRaster raster;  // only its grid size, scale and offset are used after packing
 };
 
-// Skyline packing at scale s; false when a chart does not fit.
-bool pack(const std::vector<Chart>& charts, const Faces& fs, const std::vector<uint32_t>& order, double s, int R,
-          int G, double o, std::vector<Placement>& out) {
+// Skyline packing at scale s; false when a chart does not fit. lowestTop: a chart goes where its top
+// edge is lowest (then its bottom), else where its bottom edge is lowest (then its top).
+bool pack(const std::vector<Chart>& charts, const Faces& fs, const std::vector<uint32_t>& order, bool lowestTop,
+          double s, int R, int G, double o, std::vector<Placement>& out) {
   out.assign(charts.size(), Placement{});
   std::vector<int> sky(size_t(R), 0);
   for (uint32_t ci : order) {
@@ -561,28 +609,36 @@ bool pack(const std::vector<Chart>& charts, const Faces& fs, const std::vector<u
     bool found = false;
     long bestBottom = LONG_MAX, bestY = LONG_MAX;
     Placement best;
+    const ChartRaster cr = rasterChart(c, s, o);
     for (int r = 0; r < 4; ++r) {
-      Footprint fp = footprint(c, fs, s, r, G, o);
+      Footprint fp = footprint(cr, r, G);
       if (fp.w == 0 || fp.w > R || fp.h > R) continue;
-      int bx = -1, by = 0;
-      long bb = LONG_MAX;
+      int bx = -1;
+      long by = 0, bb = LONG_MAX;
+      // Candidates whose top is above yMax cannot win (nor tie): the column scan stops there.
+      long limit = long(R) - fp.h;
+      if (found) limit = std::min(limit, lowestTop ? bestY : bestBottom - fp.h);
       for (int x = 0; x + fp.w <= R; ++x) {
-        int y = 0;
-        for (int col = 0; col < fp.w; ++col)
-          if (fp.top[col] != INT_MAX) y = std::max(y, sky[size_t(x + col)] - fp.top[col]);
-        long bottom = long(y) + fp.h;
-        if (bottom > R) continue;
-        static int SC = getenv("SC") ? atoi(getenv("SC")) : 0;
-        long key = SC == 1 ? long(y) : bottom; long key2 = SC == 1 ? bottom : long(y);
-        long bkey = SC == 1 ? long(by) : bb; long bkey2 = SC == 1 ? bb : long(by);
-        if (bx < 0 || key < bkey || (key == bkey && key2 < bkey2)) bb = bottom, by = y, bx = x;
+        const long yMax = bx < 0 ? limit : std::min(limit, lowestTop ? by : bb - fp.h);
+        long y = 0;
+        bool over = false;
+        for (int col = 0; col < fp.w && !over; ++col)
+          if (fp.top[col] != INT_MAX) {
+            y = std::max(y, long(sky[size_t(x + col)]) - fp.top[col]);
+            over = y > yMax;
+          }
+        if (over) continue;
+        long bottom = y + fp.h;
+        bool better = lowestTop ? (y < by || (y == by && bottom < bb)) : (bottom < bb || (bottom == bb && y < by));
+        if (bx < 0 || better) bb = bottom, by = y, bx = x;
       }
       if (bx < 0) continue;
-      static int SC2 = getenv("SC") ? atoi(getenv("SC")) : 0;
-      bool better = SC2 == 1 ? (by < bestY || (by == bestY && bb < bestBottom)) : (bb < bestBottom || (bb == bestBottom && by < bestY));
+      bool better = lowestTop ? (by < bestY || (by == bestY && bb < bestBottom))
+                              : (bb < bestBottom || (bb == bestBottom && by < bestY));
       if (!found || better) {
         bestBottom = bb, bestY = by;
-        best.x = bx, best.y = by, best.r = r, best.fp = std::move(fp);
+        best.x = bx, best.y = int(by), best.r = r, best.fp = std::move(fp);
+        best.raster.gw = cr.gw, best.raster.gh = cr.gh, best.raster.s = cr.s, best.raster.o = cr.o;
         found = true;
       }
     }
@@ -641,40 +697,65 @@ MeshUnwrap unwrapMesh(const BlockMesh& mesh, const UnwrapOptions& opt, const std
   out.report.charts = charts.size();
   for (const auto& c : charts) (c.planar ? out.report.planarCharts : out.report.lscmCharts)++;
 
-  // Packing order: taller (shorter side) first, then larger, then creation order.
-  std::vector<uint32_t> order(charts.size());
-  std::iota(order.begin(), order.end(), 0u);
-  static int ORD = getenv("ORD") ? atoi(getenv("ORD")) : 0;
-  std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
-    if (ORD == 1) { if (charts[a].size.x != charts[b].size.x) return charts[a].size.x > charts[b].size.x; }
-    if (ORD == 2) return charts[a].area > charts[b].area;
-    if (ORD == 3) { double pa = charts[a].size.x + charts[a].size.y, pb = charts[b].size.x + charts[b].size.y; if (pa != pb) return pa > pb; }
+  // Packing: the largest global scale at which the charts fit. Four deterministic heuristics (order by
+  // area or by the shorter side; lowest top or lowest bottom first) are tried; the largest scale wins
+  // (ties: the first). The first heuristic searches from the area bound down in 10 % steps, then bisects;
+  // each other one only bisects above the best scale so far (when it fits there at all).
+  std::vector<uint32_t> byArea(charts.size()), byHeight(charts.size());
+  std::iota(byArea.begin(), byArea.end(), 0u);
+  std::iota(byHeight.begin(), byHeight.end(), 0u);
+  std::stable_sort(byArea.begin(), byArea.end(), [&](uint32_t a, uint32_t b) { return charts[a].area > charts[b].area; });
+  std::stable_sort(byHeight.begin(), byHeight.end(), [&](uint32_t a, uint32_t b) {
     if (charts[a].size.y != charts[b].size.y) return charts[a].size.y > charts[b].size.y;
     return charts[a].area > charts[b].area;
   });
+  struct Heuristic {
+    const std::vector<uint32_t>* order;
+    bool lowestTop;
+  };
+  const Heuristic heuristics[4] = {{&byArea, true}, {&byHeight, true}, {&byArea, false}, {&byHeight, false}};
   double totalArea = 0, maxSide = 0;
   for (const auto& c : charts) totalArea += c.area, maxSide = std::max({maxSide, c.size.x, c.size.y});
   const double o = G + 1.0;
-  double sHi = std::min(double(R) / std::sqrt(totalArea), std::max(1e-30, (R - 2.0 * G - 4.0) / std::max(maxSide, 1e-300)));
+  const double sHi = std::min(double(R) / std::sqrt(totalArea), std::max(1e-30, (R - 2.0 * G - 4.0) / std::max(maxSide, 1e-300)));
   std::vector<Placement> place, trial;
+  auto tryPack = [&](const Heuristic& h, double scale, std::vector<Placement>& p) {
+    return pack(charts, fs, *h.order, h.lowestTop, scale, R, G, o, p);
+  };
   double s = sHi, sFail = 0;
-  bool fits = pack(charts, fs, order, s, R, G, o, place);
+  bool fits = tryPack(heuristics[0], s, place);
   for (int k = 0; !fits && k < 80; ++k) {
     sFail = s;
     s *= 0.9;
-    fits = pack(charts, fs, order, s, R, G, o, place);
+    fits = tryPack(heuristics[0], s, place);
   }
   if (!fits)
     throw InputError("unwrap: " + std::to_string(charts.size()) + " charts do not fit into " + std::to_string(R) + " x " +
                      std::to_string(R) + " texels with a gutter of " + std::to_string(G) +
                      " (each chart needs at least " + std::to_string(2 * G + 1) + " x " + std::to_string(2 * G + 1) +
                      " texels); raise --resolution or lower --gutter");
+  // Bisection to 0.05 % of the scale (the texel grid makes finer steps pointless).
   if (sFail > 0)
-    for (int it = 0; it < 12; ++it) {
+    while (sFail - s > 5e-4 * s) {
       double mid = 0.5 * (s + sFail);
-      if (pack(charts, fs, order, mid, R, G, o, trial)) s = mid, place.swap(trial);
+      if (tryPack(heuristics[0], mid, trial)) s = mid, place.swap(trial);
       else sFail = mid;
     }
+  for (int h = 1; h < 4; ++h) {
+    double lo = s * 1.001, hi = sHi;
+    if (!(lo < hi) || !tryPack(heuristics[h], lo, trial)) continue;
+    std::vector<Placement> best;
+    best.swap(trial);
+    if (tryPack(heuristics[h], hi, trial)) lo = hi, best.swap(trial);
+    else
+      while (hi - lo > 5e-4 * lo) {
+        double mid = 0.5 * (lo + hi);
+        if (tryPack(heuristics[h], mid, trial)) lo = mid, best.swap(trial);
+        else hi = mid;
+      }
+    s = lo;
+    place.swap(best);
+  }
   out.report.texelsPerMetre = s;
 
   // Final UVs per corner.
@@ -686,8 +767,7 @@ MeshUnwrap unwrapMesh(const BlockMesh& mesh, const UnwrapOptions& opt, const std
     const dvec2 shift(double(pl.x - pl.fp.shiftX), double(pl.y - pl.fp.shiftY));
     std::vector<glm::vec2> uv(c.uv.size());
     for (size_t v = 0; v < c.uv.size(); ++v) {
-      dvec2 q = rotated(c.uv[v], c.size, pl.r) * s + dvec2(o);
-      q += shift;
+      dvec2 q = turned(pl.raster, c.uv[v], pl.r) + shift;
       uv[v] = glm::vec2(float(q.x / R), float(q.y / R));
     }
     for (size_t i = 0; i < c.faces.size(); ++i) {
