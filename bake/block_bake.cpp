@@ -230,6 +230,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
   // Outputs.
   std::error_code ec;
   fs::create_directories(outDir, ec);
+  removeStaleTemporaries(outDir);
   if (ec) throw OutputError(pathString(outDir) + ": cannot create the output folder: " + ec.message());
   const int W = o.resolution, H = o.resolution;
   const size_t N = size_t(W) * H;

@@ -91,6 +91,7 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
   std::error_code ec;
   fs::create_directories(outDir, ec);
   if (ec) throw OutputError(pathString(outDir) + ": cannot create the output folder: " + ec.message());
+  removeStaleTemporaries(outDir);
 
   std::vector<CompositeBlock> cblocks(blocks.size());
   for (size_t b = 0; b < blocks.size(); ++b) {

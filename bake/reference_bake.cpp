@@ -109,6 +109,7 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
   std::error_code ec;
   fs::create_directories(outDir, ec);
   if (ec) throw OutputError(pathString(outDir) + ": cannot create the output folder: " + ec.message());
+  removeStaleTemporaries(outDir);
   std::vector<std::string> stems(layout.instances.size());
   std::set<std::string> used;
   for (size_t i = 0; i < stems.size(); ++i) {

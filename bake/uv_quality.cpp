@@ -41,9 +41,25 @@ UvQuality measureUvQuality(const BlockMesh& mesh, const TexelMap& texels, int uv
   q.zeroAreaTriangles = texels.zeroAreaUvTriangles;
   q.coveredTexels = texels.coveredTexels;
   q.rasterOverlapTexels = texels.overlapTexels;
-  // Claims per texel centre, top-left rule on counter-clockwise-normalized triangles.
-  const int W = texels.width, H = texels.height;
+  // Claims per texel centre, top-left rule on counter-clockwise-normalized triangles. The work is the
+  // triangles' bounding boxes in texels; past kClaimBudget (a tiling atlas whose every triangle spans the
+  // map) the centres of a coarser grid are counted instead (the fraction is an area ratio).
+  constexpr double kClaimBudget = 6.4e7;
+  int W = texels.width, H = texels.height;
   if (W > 0 && H > 0) {
+    double work = 0;
+    for (const auto& t : mesh.triangles) {
+      glm::vec2 lo(INFINITY), hi(-INFINITY);
+      for (int k = 0; k < 3; ++k) lo = glm::min(lo, mesh.uvs[t[k]]), hi = glm::max(hi, mesh.uvs[t[k]]);
+      lo = glm::clamp(lo, glm::vec2(0), glm::vec2(1)), hi = glm::clamp(hi, glm::vec2(0), glm::vec2(1));
+      work += (double(hi.x - lo.x) * W + 1) * (double(hi.y - lo.y) * H + 1);
+    }
+    if (work > kClaimBudget) {
+      double f = std::sqrt(kClaimBudget / work);
+      W = std::max(std::min(W, 64), int(W * f));
+      H = std::max(std::min(H, 64), int(H * f));
+    }
+    q.claimResolution = W;
     std::vector<uint8_t> claims(size_t(W) * H, 0);
     for (const auto& t : mesh.triangles) {
       glm::dvec2 v[3];
@@ -108,7 +124,7 @@ std::string uvUnusableReason(const UvQuality& q, const UvQualityThresholds& th) 
   if (q.overlapFraction > th.maxOverlapFraction)
     return head + percent(q.overlapFraction) + " of its texels are claimed by more than one triangle (" +
            std::to_string(q.overlapTexels) + " of " + std::to_string(q.claimedTexels) + " at " +
-           std::to_string(q.resolution) + " x " + std::to_string(q.resolution) + "; limit " +
+           std::to_string(q.claimResolution) + " x " + std::to_string(q.claimResolution) + "; limit " +
            percent(th.maxOverlapFraction) + "; overlapping or tiling UVs)" + tail;
   if (q.outsideFraction > th.maxOutsideFraction)
     return head + percent(q.outsideFraction) + " of its triangles have UVs outside [" + number(-th.rangeTolerance) +

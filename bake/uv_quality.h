@@ -48,6 +48,8 @@ struct UvQuality {
   size_t claimedTexels = 0;       // texels whose centre lies in a triangle
   size_t overlapTexels = 0;       // texels whose centre lies in two or more triangles
   double overlapFraction = 0;     // overlapTexels / claimedTexels (0 when nothing is claimed)
+  int claimResolution = 0;        // the grid the claims were counted on: the map's, or a coarser one when
+                                  // the triangles' bounding boxes would cover more than 6.4e7 texels
   size_t outsideTriangles = 0;    // with a UV outside [-rangeTolerance, 1 + rangeTolerance]
   double outsideFraction = 0;     // of triangles
   glm::vec2 min{0}, max{0};       // range of the UVs used by triangles

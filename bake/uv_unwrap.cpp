@@ -666,6 +666,7 @@ MeshUnwrap unwrapMesh(const BlockMesh& mesh, const UnwrapOptions& opt, const std
   if (!(opt.chartAngleDegrees > 0 && opt.chartAngleDegrees < 90))
     throw InputError("unwrap: the chart angle must be in (0, 90) degrees");
 
+  const auto t0 = std::chrono::steady_clock::now();
   MeshUnwrap out;
   out.report.resolution = R;
   out.report.gutter = G;
@@ -804,6 +805,7 @@ MeshUnwrap unwrapMesh(const BlockMesh& mesh, const UnwrapOptions& opt, const std
   out.report.utilization = double(tm.coveredTexels) / double(tm.texels());
   out.report.overlapTexels = tm.overlapTexels;
   out.report.zeroAreaUvTriangles = tm.zeroAreaUvTriangles;
+  out.report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
 
@@ -859,7 +861,12 @@ UnwrapResult unwrapGltf(const fs::path& in, const fs::path& outGlb, const Unwrap
   std::vector<uint8_t> include(mesh.triangles.size(), 0);
   for (size_t t = 0; t < mesh.triangles.size(); ++t) include[t] = first[mesh.triSource[t]];
 
-  MeshUnwrap mu = unwrapMesh(mesh, opt, include);
+  MeshUnwrap mu;
+  try {
+    mu = unwrapMesh(mesh, opt, include);
+  } catch (const InputError& e) {
+    throw InputError(name + ": " + e.what());
+  }
 
   // Per primitive: the reader's triangles with their new corner UVs, in order.
   std::vector<PrimitiveUvs> prims;

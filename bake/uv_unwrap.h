@@ -72,7 +72,8 @@ struct UnwrapReport {
   size_t repeatedInstances = 0;   // primitive instances beyond a primitive's first occurrence (share its UVs)
   size_t splitPrimitives = 0;     // glTF primitives whose vertices were split at chart seams
   size_t addedVertices = 0;       // vertex copies those splits added
-  double seconds = 0;             // wall time of the whole unwrap (load, charts, packing, writing)
+  double seconds = 0;             // wall time: unwrapGltf's whole run (load, charts, packing, measuring,
+                                  // writing); unwrapMesh's own part in MeshUnwrap::report
   std::vector<std::string> warnings;
 };
 
@@ -80,7 +81,7 @@ struct UnwrapReport {
 struct MeshUnwrap {
   std::vector<glm::vec2> cornerUv;  // 3 per triangle of the mesh: the new UV of each corner (0 when excluded)
   std::vector<int32_t> chartOf;     // per triangle: its chart, -1 when excluded
-  UnwrapReport report;              // everything but the file figures (uvSet, splits of primitives, seconds)
+  UnwrapReport report;              // everything but the file figures (uvSet, primitive splits, warnings)
 };
 
 // Unwraps the triangles t of `mesh` with include[t] != 0 (all when include is empty). Throws InputError

@@ -1,9 +1,12 @@
 #include "formats/exr_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <sstream>
 
+#include <IexBaseExc.h>
 #include <ImathBox.h>
 #include <ImfAttribute.h>
 #include <ImfChannelList.h>
@@ -16,8 +19,11 @@
 #include <ImfIntAttribute.h>
 #include <ImfMatrixAttribute.h>
 #include <ImfOutputFile.h>
+#include <ImfStdIO.h>
 #include <ImfStringAttribute.h>
+#include <ImfTileDescriptionAttribute.h>
 #include <ImfVecAttribute.h>
+#include <ImfVersion.h>
 #include <ImfXdr.h>
 
 #include "bake/errors.h"
@@ -144,29 +150,173 @@ void writeExr(const fs::path& target, const ExrImage& img) {
   });
 }
 
-ExrImage readExr(const fs::path& file) {
+namespace {
+
+// An OpenEXR input stream over bytes in memory. Reads past the end throw, as a file's would.
+class MemoryIStream : public Imf::IStream {
+ public:
+  MemoryIStream(const std::vector<uint8_t>& bytes, const std::string& name)
+      : Imf::IStream(name.c_str()), bytes_(bytes) {}
+  bool read(char c[], int n) override {
+    if (n < 0 || pos_ > bytes_.size() || uint64_t(n) > bytes_.size() - pos_)
+      throw IEX_NAMESPACE::InputExc("Unexpected end of file.");
+    if (n > 0) std::memcpy(c, bytes_.data() + pos_, size_t(n));
+    pos_ += uint64_t(n);
+    return pos_ < bytes_.size();
+  }
+  uint64_t tellg() override { return pos_; }
+  void seekg(uint64_t pos) override { pos_ = pos; }
+  void clear() override {}
+
+ private:
+  const std::vector<uint8_t>& bytes_;
+  uint64_t pos_ = 0;
+};
+
+// Bytes of a value OpenEXR reads whatever size the header declares (a wrong size would shift every
+// later attribute); -1 where the size varies.
+int fixedAttributeSize(const std::string& type) {
+  static const std::map<std::string, int> sizes = {
+      {"box2i", 16}, {"box2f", 16}, {"box3f", 24}, {"compression", 1}, {"double", 8}, {"envmap", 1},
+      {"float", 4}, {"int", 4}, {"lineOrder", 1}, {"m33f", 36}, {"m33d", 72}, {"m44f", 64}, {"m44d", 128},
+      {"rational", 8}, {"tiledesc", 9}, {"timecode", 8}, {"keycode", 28}, {"chromaticities", 32},
+      {"v2i", 8}, {"v2f", 8}, {"v2d", 16}, {"v3i", 12}, {"v3f", 12}, {"v3d", 24}, {"deepImageState", 1}};
+  auto it = sizes.find(type);
+  return it == sizes.end() ? -1 : it->second;
+}
+
+// Walks the header as OpenEXR will read it and checks what OpenEXR 3.1 would trust: each attribute's
+// declared size against the bytes left in the file (it allocates that size, up to 2 GiB, before reading
+// the value), fixed-size types, and the inner sizes of preview images. Returns the offset just past the
+// header (where the chunk offset table starts).
+uint64_t prescanHeader(Imf::IStream& is, uint64_t size, const std::string& name) {
+  auto fail = [&](const std::string& what) -> void { throw InputError(name + ": not a readable EXR file: " + what); };
+  auto read32 = [&](const char* what) {
+    if (is.tellg() + 4 > size) fail(std::string("truncated in the header (") + what + ")");
+    unsigned char b[4];
+    is.read(reinterpret_cast<char*>(b), 4);
+    return uint32_t(b[0]) | uint32_t(b[1]) << 8 | uint32_t(b[2]) << 16 | uint32_t(b[3]) << 24;
+  };
+  // Names end with a NUL within Name::SIZE (256) bytes, as Xdr::read reads them.
+  auto readName = [&](const char* what) {
+    std::string s;
+    for (;;) {
+      if (is.tellg() >= size) fail(std::string("truncated in the header (") + what + ")");
+      char c;
+      is.read(&c, 1);
+      if (c == 0) return s;
+      if (s.size() == 255) fail(std::string(what) + " longer than 255 bytes");
+      s += c;
+    }
+  };
+  is.seekg(0);
+  if (size < 8) fail("the file has " + std::to_string(size) + " bytes");
+  if (read32("magic number") != uint32_t(Imf::MAGIC)) fail("no OpenEXR magic number");
+  const uint32_t version = read32("version");
+  if (Imf::getVersion(int(version)) != Imf::EXR_VERSION)
+    fail("format version " + std::to_string(Imf::getVersion(int(version))) + " (expected 2)");
+  if (Imf::isMultiPart(int(version))) fail("multi-part files are not supported");
+  if (Imf::isNonImage(int(version))) fail("deep files are not supported");
+  for (int count = 0;; ++count) {
+    const std::string attr = readName("attribute name");
+    if (attr.empty()) break;
+    const std::string type = readName("attribute type");
+    const uint32_t len = read32("attribute size");
+    const std::string where = "header attribute " + attr + " (" + type + ")";
+    const uint64_t at = is.tellg();
+    if (len > 0x7fffffffu || len > size - at)
+      fail(where + ": its size " + std::to_string(len) + " runs past the end of the file (" +
+           std::to_string(size - at) + " bytes left)");
+    const int fixed = fixedAttributeSize(type);
+    if (fixed >= 0 && len != uint32_t(fixed))
+      fail(where + ": size " + std::to_string(len) + ", expected " + std::to_string(fixed));
+    if (type == "preview") {
+      if (len < 8) fail(where + ": size " + std::to_string(len) + " is too small");
+      const uint64_t w = read32("preview"), h = read32("preview");
+      if (8 + w * h * 4 != len) fail(where + ": " + std::to_string(w) + " x " + std::to_string(h) + " does not match its size");
+    }
+    is.seekg(at + len);
+  }
+  return is.tellg();
+}
+
+// Scan lines per chunk (OpenEXR's line buffers); unknown kinds count as 1, the strictest bound.
+uint64_t linesPerChunk(Imf::Compression c) {
+  switch (c) {
+    case Imf::ZIP_COMPRESSION:
+    case Imf::PXR24_COMPRESSION: return 16;
+    case Imf::PIZ_COMPRESSION:
+    case Imf::B44_COMPRESSION:
+    case Imf::B44A_COMPRESSION:
+    case Imf::DWAA_COMPRESSION: return 32;
+    case Imf::DWAB_COMPRESSION: return 256;
+    default: return 1;
+  }
+}
+
+// Reads a whole EXR from a stream of `size` bytes (see readExr). Everything OpenEXR throws (Iex
+// exceptions, std::bad_alloc) becomes an InputError naming the file.
+ExrImage readExrStream(Imf::IStream& is, uint64_t size, const std::string& name, const ExrReadLimits& limits) {
   registerTypes();
   ExrImage img;
   try {
-    Imf::InputFile in(file.c_str());
-    const Imf::Header& h = in.header();
-    Imath::Box2i dw = h.dataWindow();
-    img.width = dw.max.x - dw.min.x + 1;
-    img.height = dw.max.y - dw.min.y + 1;
-    if (img.width <= 0 || img.height <= 0 || size_t(img.width) * size_t(img.height) > (size_t(1) << 30))
-      throw InputError(pathString(file) + ": implausible data window " + std::to_string(img.width) + "x" +
-                       std::to_string(img.height));
+    const uint64_t headerEnd = prescanHeader(is, size, name);
+    // Read the header alone first (now safe to), to check the sizes the pixels would need before
+    // OpenEXR allocates its offset tables and line buffers and this reader its planes.
+    is.seekg(4);
+    int version = 0;
+    {
+      char v[4];
+      is.read(v, 4);
+      version = int(uint32_t(uint8_t(v[0])) | uint32_t(uint8_t(v[1])) << 8 | uint32_t(uint8_t(v[2])) << 16 |
+                    uint32_t(uint8_t(v[3])) << 24);
+    }
+    Imf::Header header;
+    header.readFrom(is, version);
+    header.sanityCheck(Imf::isTiled(version));
+    const Imath::Box2i dw = header.dataWindow();
+    const int64_t w = int64_t(dw.max.x) - dw.min.x + 1, h = int64_t(dw.max.y) - dw.min.y + 1;
+    if (w <= 0 || h <= 0 || uint64_t(w) * uint64_t(h) > limits.maxPixels)
+      throw InputError(name + ": implausible data window " + std::to_string(w) + "x" + std::to_string(h));
+    uint64_t channels = 0;
+    for (auto it = header.channels().begin(); it != header.channels().end(); ++it) ++channels;
+    const uint64_t planeBytes = uint64_t(w) * uint64_t(h) * channels * sizeof(float);
+    const uint64_t plausible = std::max<uint64_t>(uint64_t(64) << 20, size * 16384);
+    if (planeBytes > plausible || (limits.maxPlaneBytes && planeBytes > limits.maxPlaneBytes))
+      throw InputError(name + ": implausible data window " + std::to_string(w) + "x" + std::to_string(h) + " with " +
+                       std::to_string(channels) + " channels for a file of " + std::to_string(size) + " bytes");
+    uint64_t chunks;
+    if (Imf::isTiled(version)) {
+      const Imf::TileDescription& t = header.tileDescription();
+      if (t.xSize < 1 || t.ySize < 1 || uint64_t(t.xSize) * t.ySize * channels * sizeof(float) > plausible)
+        throw InputError(name + ": implausible tile size " + std::to_string(t.xSize) + "x" + std::to_string(t.ySize));
+      chunks = ((uint64_t(w) + t.xSize - 1) / t.xSize) * ((uint64_t(h) + t.ySize - 1) / t.ySize);  // level 0 alone
+    } else {
+      chunks = (uint64_t(h) + linesPerChunk(header.compression()) - 1) / linesPerChunk(header.compression());
+    }
+    if (headerEnd + 8 * chunks > size)
+      throw InputError(name + ": truncated EXR: the offset table of " + std::to_string(chunks) + " chunks needs " +
+                       std::to_string(8 * chunks) + " bytes after the header, the file has " +
+                       std::to_string(size - std::min(size, headerEnd)));
+
+    is.seekg(0);
+    Imf::InputFile in(is);
+    const Imf::Header& hdr = in.header();
+    img.width = int(w);
+    img.height = int(h);
     Imf::FrameBuffer fb;
-    for (auto it = h.channels().begin(); it != h.channels().end(); ++it) img.channels.push_back(it.name());
+    for (auto it = hdr.channels().begin(); it != hdr.channels().end(); ++it) img.channels.push_back(it.name());
     img.planes.resize(img.channels.size());
     for (size_t c = 0; c < img.channels.size(); ++c) {
-      img.planes[c].assign(size_t(img.width) * img.height, 0.0f);
-      char* base = (char*)img.planes[c].data() - (size_t(dw.min.x) + size_t(dw.min.y) * img.width) * sizeof(float);
-      fb.insert(img.channels[c], Imf::Slice(Imf::FLOAT, base, sizeof(float), sizeof(float) * size_t(img.width)));
+      img.planes[c].assign(size_t(w) * size_t(h), 0.0f);
+      // Make() offsets the base by the data window's origin in integer arithmetic (the origin may be
+      // negative), so no out-of-range pointer is formed here.
+      fb.insert(img.channels[c], Imf::Slice::Make(Imf::FLOAT, img.planes[c].data(), dw, sizeof(float),
+                                                  sizeof(float) * size_t(w)));
     }
     in.setFrameBuffer(fb);
     in.readPixels(dw.min.y, dw.max.y);
-    for (auto it = h.begin(); it != h.end(); ++it) {
+    for (auto it = hdr.begin(); it != hdr.end(); ++it) {
       const Imf::Attribute& a = it.attribute();
       std::string name = it.name();
       if (auto* s = dynamic_cast<const Imf::StringAttribute*>(&a)) img.set(name, s->value());
@@ -193,9 +343,31 @@ ExrImage readExr(const fs::path& file) {
   } catch (const Error&) {
     throw;
   } catch (const std::exception& e) {
-    throw InputError(pathString(file) + ": cannot read EXR: " + e.what());
+    throw InputError(name + ": cannot read EXR: " + e.what());
   }
   return img;
+}
+
+}  // namespace
+
+ExrImage readExr(const fs::path& file, const ExrReadLimits& limits) {
+  const std::string name = pathString(file);
+  std::error_code ec;
+  const uint64_t size = fs::file_size(file, ec);
+  if (ec) throw InputError(name + ": cannot read EXR: " + ec.message());
+  try {
+    Imf::StdIFStream is(file.c_str());
+    return readExrStream(is, size, name, limits);
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(name + ": cannot read EXR: " + e.what());
+  }
+}
+
+ExrImage readExrFromMemory(const std::vector<uint8_t>& bytes, const std::string& name, const ExrReadLimits& limits) {
+  MemoryIStream is(bytes, name);
+  return readExrStream(is, bytes.size(), name, limits);
 }
 
 std::string formatExrValue(const ExrValue& value) {

@@ -1,6 +1,7 @@
 #include "formats/file_util.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -8,6 +9,7 @@
 #include <cstring>
 #include <fstream>
 #include <mutex>
+#include <regex>
 #include <set>
 
 #include <xxhash.h>
@@ -111,6 +113,23 @@ void writeTextAtomically(const fs::path& target, const std::string& text) {
     f.close();
     if (!f) throw OutputError(pathString(target) + ": write failed: " + std::strerror(errno));
   });
+}
+
+size_t removeStaleTemporaries(const fs::path& dir) {
+  // Temporary names are ".NAME.tmpPID-COUNTER.EXT" (temporaryPathFor).
+  static const std::regex pattern(R"(^\..+\.tmp([0-9]+)-[0-9]+(\.[^.]*)?$)");
+  size_t removed = 0;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return 0;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    std::smatch m;
+    const std::string name = e.path().filename().string();
+    if (!std::regex_match(name, m, pattern)) continue;
+    pid_t pid = pid_t(std::stol(m[1].str()));
+    if (pid == ::getpid() || (::kill(pid, 0) == 0 || errno == EPERM)) continue;  // still running
+    if (fs::remove(e.path(), ec)) ++removed;
+  }
+  return removed;
 }
 
 void removePendingTemporaries() {

@@ -31,4 +31,8 @@ void writeTextAtomically(const std::filesystem::path& target, const std::string&
 // follow-up, or at exit after an interruption).
 void removePendingTemporaries();
 
+// Removes temporary files in `dir` left by aobake processes that no longer run (killed with SIGKILL or
+// by a power cut mid-write); returns how many. Files of running processes are left alone.
+size_t removeStaleTemporaries(const std::filesystem::path& dir);
+
 }  // namespace aobake

@@ -106,10 +106,18 @@ bool noImage(tinygltf::Image*, const int, std::string*, std::string*, int, int, 
   return true;
 }
 
+// Node visits per load. A valid file visits each node once; a file whose nodes share children (invalid
+// glTF, but loaded as written) could otherwise make the walk exponential in its depth.
+constexpr size_t kMaxNodeVisits = size_t(1) << 20;
+// JSON nesting tinygltf may see: it converts extras and extensions recursively, so a file of a million
+// nested brackets would overflow the stack. Real glTF nests a dozen levels.
+constexpr int kMaxJsonDepth = 64;
+
 class Reader {
  public:
-  Reader(const fs::path& file, const GltfLoadOptions& opt, GltfLoadResult& out)
-      : file_(file), name_(pathString(file)), opt_(opt), out_(out) {}
+  Reader(const std::vector<uint8_t>& bytes, const std::string& name, const fs::path& baseDir,
+         const GltfLoadOptions& opt, GltfLoadResult& out)
+      : bytes_(bytes), name_(name), baseDir_(baseDir), opt_(opt), out_(out) {}
 
   void run();
 
@@ -132,14 +140,18 @@ class Reader {
   void addMeshInstance(int node, int mesh, const glm::dmat4& world);
   void addPrimitive(int node, int mesh, int prim, const glm::dmat4& world);
   glm::dmat3 uvTransform(const tinygltf::Primitive& p, int mesh, int prim) const;
-  void checkRequiredExtensions(const std::vector<uint8_t>& bytes) const;
+  void checkGlbContainer() const;
+  void checkRequiredExtensions() const;
 
-  fs::path file_;
+  const std::vector<uint8_t>& bytes_;
   std::string name_;
+  fs::path baseDir_;
   GltfLoadOptions opt_;
   GltfLoadResult& out_;
   tinygltf::Model model_;
   bool missingUv_ = false;
+  size_t nodeVisits_ = 0;
+  size_t trianglesSeen_ = 0;  // including degenerate ones: what the triangle limit counts
 };
 
 int componentSize(int type) {
@@ -208,7 +220,11 @@ std::vector<double> Reader::readAccessor(int index, int wantComps, const std::st
          std::to_string(wantComps));
   const size_t elemSize = size_t(csize) * comps;
   if (acc.count > (size_t(1) << 31)) fail(actx + ": count " + std::to_string(acc.count) + " is too large");
-  std::vector<double> out(acc.count * comps, 0.0);
+  // Elements backed by a bufferView are checked against its bytes below, before the output is allocated;
+  // an accessor without one (zeros, perhaps made sparse) has nothing to check its count against.
+  if (acc.bufferView < 0 && acc.count > opt_.maxVertices)
+    fail(actx + ": count " + std::to_string(acc.count) + " without a bufferView exceeds the limit of " +
+         std::to_string(opt_.maxVertices) + " elements");
 
   // Checks that `count` elements of `stride` bytes from byte `offset` of buffer view `viewIndex` exist.
   auto viewData = [&](int viewIndex, size_t offset, size_t stride, size_t esize, size_t count,
@@ -234,30 +250,39 @@ std::vector<double> Reader::readAccessor(int index, int wantComps, const std::st
     return buf.data() + view.byteOffset + offset;
   };
 
+  const unsigned char* base = nullptr;
+  size_t stride = 0;
   if (acc.bufferView >= 0) {
     if (acc.bufferView >= int(model_.bufferViews.size()))
       fail(actx + ": bufferView " + std::to_string(acc.bufferView) + " does not exist");
     const auto& view = model_.bufferViews[acc.bufferView];
-    size_t stride = view.byteStride ? view.byteStride : elemSize;
+    stride = view.byteStride ? view.byteStride : elemSize;
     if (stride < elemSize) fail(actx + ": byteStride " + std::to_string(stride) + " is smaller than an element");
-    const unsigned char* base = viewData(acc.bufferView, acc.byteOffset, stride, elemSize, acc.count, "");
-    for (size_t i = 0; i < acc.count; ++i)
-      for (int c = 0; c < comps; ++c)
-        out[i * comps + c] = readComponent(base + i * stride + size_t(c) * csize, acc.componentType, acc.normalized);
+    base = viewData(acc.bufferView, acc.byteOffset, stride, elemSize, acc.count, "");
   }
-  if (acc.sparse.isSparse) {
-    const auto& sp = acc.sparse;
+  const unsigned char *ib = nullptr, *vb = nullptr;
+  int isize = 0;
+  const auto& sp = acc.sparse;
+  if (sp.isSparse) {
     if (sp.count < 0 || size_t(sp.count) > acc.count)
       fail(actx + ": sparse count " + std::to_string(sp.count) + " exceeds the accessor's count");
-    int isize = componentSize(sp.indices.componentType);
+    isize = componentSize(sp.indices.componentType);
     if (isize == 0 || sp.indices.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT ||
         sp.indices.componentType == TINYGLTF_COMPONENT_TYPE_BYTE || sp.indices.componentType == TINYGLTF_COMPONENT_TYPE_SHORT)
       fail(actx + ": sparse indices have an invalid componentType");
     if (sp.indices.byteOffset < 0 || sp.values.byteOffset < 0) fail(actx + ": negative sparse byteOffset");
-    const unsigned char* ib = viewData(sp.indices.bufferView, size_t(sp.indices.byteOffset), isize, isize,
-                                       size_t(sp.count), "sparse indices ");
-    const unsigned char* vb = viewData(sp.values.bufferView, size_t(sp.values.byteOffset), elemSize, elemSize,
-                                       size_t(sp.count), "sparse values ");
+    ib = viewData(sp.indices.bufferView, size_t(sp.indices.byteOffset), isize, isize, size_t(sp.count),
+                  "sparse indices ");
+    vb = viewData(sp.values.bufferView, size_t(sp.values.byteOffset), elemSize, elemSize, size_t(sp.count),
+                  "sparse values ");
+  }
+
+  std::vector<double> out(acc.count * comps, 0.0);
+  if (base)
+    for (size_t i = 0; i < acc.count; ++i)
+      for (int c = 0; c < comps; ++c)
+        out[i * comps + c] = readComponent(base + i * stride + size_t(c) * csize, acc.componentType, acc.normalized);
+  if (sp.isSparse) {
     for (int k = 0; k < sp.count; ++k) {
       double di = readComponent(ib + size_t(k) * isize, sp.indices.componentType, false);
       if (di >= double(acc.count))
@@ -319,6 +344,9 @@ void Reader::visitNode(int node, const glm::dmat4& parent, int depth) {
   if (node < 0 || node >= int(model_.nodes.size()))
     fail(name_ + ": node " + std::to_string(node) + " does not exist");
   if (depth > 256) fail(name_ + ": node " + std::to_string(node) + ": node hierarchy deeper than 256 (a cycle?)");
+  if (++nodeVisits_ > kMaxNodeVisits)
+    fail(name_ + ": node " + std::to_string(node) + ": more than " + std::to_string(kMaxNodeVisits) +
+         " node visits (nodes shared by several parents? glTF nodes form trees)");
   const auto& n = model_.nodes[node];
   glm::dmat4 world = parent * localTransform(n);
   if (!finiteMat(world)) fail(name_ + ": node " + std::to_string(node) + ": transform is not finite");
@@ -481,8 +509,17 @@ void Reader::addPrimitive(int node, int mesh, int prim, const glm::dmat4& world)
 
   auto posIt = p.attributes.find("POSITION");
   if (posIt == p.attributes.end()) fail(ctx + ": POSITION missing");
+  // A singular placement is skipped before anything is decoded: a file may place a mesh many times.
+  const glm::dmat3 lin(world);
+  const double det = glm::determinant(lin);
+  if (!(std::fabs(det) > 0.0)) {
+    out_.warnings.push_back(ctx + ": node " + std::to_string(node) + " has a singular transform; skipped");
+    return;
+  }
   std::vector<double> pos = readAccessor(posIt->second, 3, ctx + ": POSITION");
   const size_t nv = pos.size() / 3;
+  if (nv > opt_.maxVertices - std::min(opt_.maxVertices, out_.mesh.positions.size()))
+    fail(ctx + ": the block would have more than " + std::to_string(opt_.maxVertices) + " vertices");
   for (size_t i = 0; i < pos.size(); ++i)
     if (!std::isfinite(pos[i])) fail(ctx + ": POSITION of vertex " + std::to_string(i / 3) + " is not finite");
 
@@ -541,14 +578,11 @@ void Reader::addPrimitive(int node, int mesh, int prim, const glm::dmat4& world)
   } else {
     for (size_t i = 1; i + 1 < idx.size(); ++i) tris.insert(tris.end(), {idx[i], idx[i + 1], idx[0]});
   }
+  trianglesSeen_ += tris.size() / 3;
+  if (trianglesSeen_ > opt_.maxTriangles)
+    fail(ctx + ": the block would have more than " + std::to_string(opt_.maxTriangles) + " triangles");
 
   // Transform into block space.
-  const glm::dmat3 lin(world);
-  const double det = glm::determinant(lin);
-  if (!(std::fabs(det) > 0.0)) {
-    out_.warnings.push_back(ctx + ": node " + std::to_string(node) + " has a singular transform; skipped");
-    return;
-  }
   const glm::dmat3 nmat = glm::inverseTranspose(lin);
   std::vector<glm::dvec3> wp(nv);
   for (size_t i = 0; i < nv; ++i) {
@@ -594,7 +628,6 @@ void Reader::addPrimitive(int node, int mesh, int prim, const glm::dmat4& world)
   // Append, skipping triangles with zero area in 3D.
   BlockMesh& bm = out_.mesh;
   const uint32_t base = uint32_t(bm.positions.size());
-  if (bm.positions.size() + nv > (size_t(1) << 31)) fail(ctx + ": too many vertices in the block");
   PrimitiveSource src;
   src.node = node;
   src.mesh = mesh;
@@ -631,22 +664,58 @@ void Reader::addPrimitive(int node, int mesh, int prim, const glm::dmat4& world)
   }
 }
 
+uint32_t readLe32(const uint8_t* p) {
+  return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
+}
+
+// The GLB container (glTF 2.0 section 4.4), checked before tinygltf sees it: tinygltf 2.7 accepts a BIN
+// chunk whose length runs up to 8 bytes past the container and then reads past the end of the file, and
+// it names neither the chunk nor the sizes.
+void Reader::checkGlbContainer() const {
+  const uint64_t size = bytes_.size();
+  const uint8_t* b = bytes_.data();
+  const std::string glb = name_ + ": GLB ";
+  if (size < 12) fail(glb + "truncated: " + std::to_string(size) + " bytes, the header needs 12");
+  const uint32_t version = readLe32(b + 4), length = readLe32(b + 8);
+  if (version != 2) fail(glb + "version " + std::to_string(version) + " is not supported (expected 2)");
+  if (length > size)
+    fail(glb + "truncated: the header says " + std::to_string(length) + " bytes, the file has " + std::to_string(size));
+  if (length < 20) fail(glb + "header length " + std::to_string(length) + " leaves no room for the JSON chunk");
+  const uint32_t jsonLength = readLe32(b + 12), jsonType = readLe32(b + 16);
+  if (jsonType != 0x4E4F534Au) fail(glb + "chunk 0 is not the JSON chunk (type " + std::to_string(jsonType) + ")");
+  if (jsonLength == 0) fail(glb + "the JSON chunk is empty");
+  if (20 + uint64_t(jsonLength) > length)
+    fail(glb + "the JSON chunk (" + std::to_string(jsonLength) + " bytes) runs past the end of the container (" +
+         std::to_string(length) + " bytes)");
+  const uint64_t binAt = 20 + uint64_t(jsonLength);
+  if (binAt == length) return;  // no BIN chunk
+  if (binAt + 8 > length)
+    fail(glb + "truncated: chunk 1 at byte " + std::to_string(binAt) + " has no room for its 8-byte header");
+  const uint32_t binLength = readLe32(b + binAt);
+  if (binAt + 8 + binLength > length)
+    fail(glb + "chunk 1 (" + std::to_string(binLength) + " bytes at byte " + std::to_string(binAt + 8) +
+         ") runs past the end of the container (" + std::to_string(length) + " bytes)");
+}
+
 // Compression extensions are refused before tinygltf parses the file: their accessors have no
-// bufferView, which tinygltf would report as a less helpful "invalid bufferView".
-void Reader::checkRequiredExtensions(const std::vector<uint8_t>& bytes) const {
+// bufferView, which tinygltf would report as a less helpful "invalid bufferView". The same parse limits
+// the JSON's nesting, which tinygltf walks recursively.
+void Reader::checkRequiredExtensions() const {
   std::string_view text;
-  if (bytes.size() >= 20 && std::memcmp(bytes.data(), "glTF", 4) == 0) {
-    uint32_t len, type;
-    std::memcpy(&len, bytes.data() + 12, 4);
-    std::memcpy(&type, bytes.data() + 16, 4);
-    if (type != 0x4E4F534Au || len > bytes.size() - 20) return;  // tinygltf reports the broken container
-    text = std::string_view(reinterpret_cast<const char*>(bytes.data()) + 20, len);
+  if (bytes_.size() >= 20 && std::memcmp(bytes_.data(), "glTF", 4) == 0) {
+    uint32_t len = readLe32(bytes_.data() + 12);
+    text = std::string_view(reinterpret_cast<const char*>(bytes_.data()) + 20, len);  // checked by checkGlbContainer
   } else {
-    text = std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+    text = std::string_view(reinterpret_cast<const char*>(bytes_.data()), bytes_.size());
   }
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(text.begin(), text.end());
+    auto depthGuard = [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
+      if (depth > kMaxJsonDepth)
+        fail(name_ + ": invalid glTF: JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
+      return true;
+    };
+    j = nlohmann::json::parse(text.begin(), text.end(), depthGuard);
   } catch (const nlohmann::json::parse_error& e) {
     std::string what = e.what();
     auto at = what.find("parse error");
@@ -662,18 +731,23 @@ void Reader::checkRequiredExtensions(const std::vector<uint8_t>& bytes) const {
 }
 
 void Reader::run() {
-  std::vector<uint8_t> bytes;
-  try {
-    bytes = readFileBytes(file_);
-  } catch (const std::exception& e) {
-    fail(name_ + ": cannot read: " + e.what());
-  }
-  out_.files.push_back(file_);
   FsContext ctx;
-  ctx.baseDir = file_.parent_path().empty() ? fs::path(".") : file_.parent_path();
+  ctx.baseDir = baseDir_.empty() ? fs::path(".") : baseDir_;
   ctx.allowExternal = opt_.allowExternal;
   ctx.files = &out_.files;
-  checkRequiredExtensions(bytes);
+  if (bytes_.empty()) fail(name_ + ": the file is empty");
+  const bool isGlb = bytes_.size() >= 4 && std::memcmp(bytes_.data(), "glTF", 4) == 0;
+  if (isGlb) {
+    checkGlbContainer();
+  } else {
+    // A glTF JSON is an object; anything else (a GLB with a broken magic, an image) gets a clearer
+    // message than the JSON parser's "invalid literal".
+    size_t i = bytes_.size() >= 3 && std::memcmp(bytes_.data(), "\xEF\xBB\xBF", 3) == 0 ? 3 : 0;
+    while (i < bytes_.size() && (bytes_[i] == ' ' || bytes_[i] == '\t' || bytes_[i] == '\r' || bytes_[i] == '\n')) ++i;
+    if (i == bytes_.size() || bytes_[i] != '{')
+      fail(name_ + ": neither a GLB file (it does not begin with \"glTF\") nor glTF JSON (it does not begin with '{')");
+  }
+  checkRequiredExtensions();
   tinygltf::TinyGLTF loader;
   tinygltf::FsCallbacks cb{&fsFileExists, &fsExpand, &fsRead, &fsWrite, &ctx};
   loader.SetFsCallbacks(cb);
@@ -681,12 +755,11 @@ void Reader::run() {
   std::string err, warn;
   bool ok;
   const std::string baseDir = pathString(ctx.baseDir);
-  if (bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0) {
-    ok = loader.LoadBinaryFromMemory(&model_, &err, &warn, bytes.data(), unsigned(bytes.size()), baseDir);
+  if (isGlb) {
+    ok = loader.LoadBinaryFromMemory(&model_, &err, &warn, bytes_.data(), unsigned(bytes_.size()), baseDir);
   } else {
-    if (bytes.empty()) fail(name_ + ": the file is empty");
-    ok = loader.LoadASCIIFromString(&model_, &err, &warn, reinterpret_cast<const char*>(bytes.data()),
-                                    unsigned(bytes.size()), baseDir);
+    ok = loader.LoadASCIIFromString(&model_, &err, &warn, reinterpret_cast<const char*>(bytes_.data()),
+                                    unsigned(bytes_.size()), baseDir);
   }
   auto clean = [](std::string s) {
     while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
@@ -734,9 +807,24 @@ void Reader::run() {
 
 }  // namespace
 
-GltfLoadResult loadGltf(const fs::path& file, const GltfLoadOptions& options) {
+GltfLoadResult loadGltfFromMemory(const std::vector<uint8_t>& bytes, const std::string& name, const fs::path& baseDir,
+                                  const GltfLoadOptions& options) {
   GltfLoadResult out;
-  Reader(file, options, out).run();
+  Reader(bytes, name, baseDir, options, out).run();
+  return out;
+}
+
+GltfLoadResult loadGltf(const fs::path& file, const GltfLoadOptions& options) {
+  const std::string name = pathString(file);
+  std::vector<uint8_t> bytes;
+  try {
+    bytes = readFileBytes(file);
+  } catch (const std::exception& e) {
+    throw InputError(name + ": cannot read: " + e.what());
+  }
+  GltfLoadResult out;
+  out.files.push_back(file);
+  Reader(bytes, name, file.parent_path(), options, out).run();
   return out;
 }
 

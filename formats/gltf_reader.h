@@ -20,6 +20,12 @@ struct GltfLoadOptions {
   int uvSet = 0;               // TEXCOORD_n read into BlockMesh::uvs; -1 reads none
   bool requireUv = true;       // a primitive without TEXCOORD_n is an error (else: the block has no UVs)
   bool allowExternal = false;  // accept buffer URIs that are absolute or leave the asset's folder
+  // Limits on the flattened block, checked before its arrays are allocated, so that a broken or hostile
+  // file (an accessor count of 2^31 over a 12-byte buffer, a mesh instanced a million times) fails with
+  // InputError instead of exhausting memory. The defaults are far beyond any building block; fuzzers
+  // lower them to keep each input fast.
+  size_t maxVertices = size_t(1) << 26;   // vertices of all placed primitives together
+  size_t maxTriangles = size_t(1) << 27;  // triangles (before degenerate ones are skipped)
 };
 
 struct GltfLoadResult {
@@ -34,5 +40,12 @@ struct GltfLoadResult {
 
 // Throws InputError with "FILE: mesh M "NAME" primitive P: what" style messages.
 GltfLoadResult loadGltf(const std::filesystem::path& file, const GltfLoadOptions& options = {});
+
+// The same from a file's bytes (what loadGltf calls after reading the file; fuzzers and tests call it
+// without a file). `name` is the file as messages name it; external buffer URIs resolve against baseDir
+// and, without allowExternal, must stay inside it. GltfLoadResult::files lists the external buffers
+// read (loadGltf puts the glTF file itself first). Only InputError escapes for bad input.
+GltfLoadResult loadGltfFromMemory(const std::vector<uint8_t>& bytes, const std::string& name,
+                                  const std::filesystem::path& baseDir, const GltfLoadOptions& options = {});
 
 }  // namespace aobake

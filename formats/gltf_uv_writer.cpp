@@ -259,7 +259,7 @@ struct GltfUvWriter::Impl {
   }
 };
 
-GltfUvWriter::GltfUvWriter(const fs::path& in, bool allowExternal) : impl_(new Impl) {
+GltfUvWriter::GltfUvWriter(const fs::path& in, bool allowExternal) : impl_(std::make_unique<Impl>()) {
   Impl& I = *impl_;
   I.in = in;
   I.name = pathString(in);
@@ -267,10 +267,9 @@ GltfUvWriter::GltfUvWriter(const fs::path& in, bool allowExternal) : impl_(new I
   try {
     bytes = readFileBytes(in);
   } catch (const std::exception& e) {
-    delete impl_;
     throw InputError(I.name + ": cannot read: " + e.what());
   }
-  try {
+  {
     std::vector<uint8_t> bin;
     bool glb = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
     std::string text;
@@ -331,13 +330,10 @@ GltfUvWriter::GltfUvWriter(const fs::path& in, bool allowExternal) : impl_(new I
         I.buffers.push_back(std::move(data));
       }
     }
-  } catch (...) {
-    delete impl_;
-    throw;
   }
 }
 
-GltfUvWriter::~GltfUvWriter() { delete impl_; }
+GltfUvWriter::~GltfUvWriter() = default;
 
 long GltfUvWriter::vertexCount(int mesh, int prim) const {
   const ojson* p = impl_->primitive(mesh, prim);

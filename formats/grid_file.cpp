@@ -1,5 +1,6 @@
 #include "formats/grid_file.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "bake/errors.h"
@@ -40,25 +41,30 @@ void writeGridFile(const fs::path& target, const AoGrid& g, const std::vector<Ex
   writeExr(target, img);
 }
 
-GridFile readGridFile(const fs::path& file) {
-  ExrImage img = readExr(file);
-  const std::string name = pathString(file);
-  auto need = [&](const char* key) -> const ExrValue& {
-    const ExrAttribute* a = img.attribute(key);
-    if (!a) throw InputError(name + ": not an aobake grid: header attribute " + key + " missing");
-    return a->value;
-  };
+namespace {
+
+// A typed header attribute of a grid file; InputError naming the attribute when it is missing or has
+// another type.
+template <class T>
+const T& gridAttribute(const ExrImage& img, const std::string& name, const char* key, const char* type) {
+  const ExrAttribute* a = img.attribute(key);
+  if (!a) throw InputError(name + ": not an aobake grid: header attribute " + key + " missing");
+  if (const T* v = std::get_if<T>(&a->value)) return *v;
+  throw InputError(name + ": header attribute " + key + " has the wrong type (expected " + type + ")");
+}
+
+}  // namespace
+
+GridFile readGridFile(const fs::path& file) { return gridFromExr(readExr(file), pathString(file)); }
+
+GridFile gridFromExr(const ExrImage& img, const std::string& name) {
   GridFile out;
   AoGrid& g = out.grid;
-  try {
-    g.res = std::get<glm::ivec3>(need("aobake:resolution"));
-    g.bounds = std::get<Box3>(need("aobake:bounds"));
-    g.distance = std::get<float>(need("aobake:distance"));
-    g.Am = std::get<float>(need("aobake:Am"));
-    g.raysPerPoint = std::get<int>(need("aobake:raysPerPoint"));
-  } catch (const std::bad_variant_access&) {
-    throw InputError(name + ": a grid header attribute has the wrong type");
-  }
+  g.res = gridAttribute<glm::ivec3>(img, name, "aobake:resolution", "v3i");
+  g.bounds = gridAttribute<Box3>(img, name, "aobake:bounds", "box3f");
+  g.distance = gridAttribute<float>(img, name, "aobake:distance", "float");
+  g.Am = gridAttribute<float>(img, name, "aobake:Am", "float");
+  g.raysPerPoint = gridAttribute<int>(img, name, "aobake:raysPerPoint", "int");
   if (g.res.x < 1 || g.res.y < 1 || g.res.z < 1 || g.res.x > 4096 || g.res.y > 4096 || g.res.z > 4096)
     throw InputError(name + ": aobake:resolution (" + std::to_string(g.res.x) + ", " + std::to_string(g.res.y) + ", " +
                      std::to_string(g.res.z) + ") is out of range");
@@ -70,6 +76,7 @@ GridFile readGridFile(const fs::path& file) {
       throw InputError(name + ": aobake:bounds is empty or not finite");
   if (!(g.distance > 0)) throw InputError(name + ": aobake:distance must be > 0");
   if (!std::isfinite(g.Am) || g.Am < 0 || g.Am >= 1) throw InputError(name + ": aobake:Am must be in [0, 1)");
+  if (g.raysPerPoint < 0) throw InputError(name + ": aobake:raysPerPoint must be >= 0");
   const std::vector<float>* A = img.plane("A");
   if (!A) throw InputError(name + ": channel A missing");
   const std::vector<float>* X = img.plane("X");
@@ -77,6 +84,10 @@ GridFile readGridFile(const fs::path& file) {
   const std::vector<float>* Z = img.plane("Z");
   g.hasDirection = X && Y && Z;
   if (!g.hasDirection && (X || Y || Z)) throw InputError(name + ": channels X, Y, Z must come together");
+  // An image handed in by a caller (not read by readExr) may have planes of another size.
+  for (const char* c : {"A", "X", "Y", "Z"})
+    if (const std::vector<float>* p = img.plane(c); p && p->size() != size_t(img.width) * size_t(img.height))
+      throw InputError(name + ": channel " + c + " has " + std::to_string(p->size()) + " values, not one per pixel");
   const size_t n = g.points();
   g.A.assign(n, 0.0f);
   if (g.hasDirection) g.d.assign(n, glm::vec3(0.0f));

@@ -24,4 +24,8 @@ struct GridFile {
 // Reads and validates a grid file; throws InputError naming the file and what is wrong.
 GridFile readGridFile(const std::filesystem::path& file);
 
+// Validates an EXR image already read (readGridFile reads the file and calls this; fuzzers and tests call
+// it on readExrFromMemory's image). `name` names the file in messages.
+GridFile gridFromExr(const ExrImage& image, const std::string& name);
+
 }  // namespace aobake

@@ -40,10 +40,33 @@ std::vector<double> numbers(const json& v, size_t count, const std::string& wher
 }  // namespace
 
 Layout readLayout(const fs::path& file) {
+  std::vector<uint8_t> bytes;
+  try {
+    bytes = readFileBytes(file);
+  } catch (const std::exception& e) {
+    throw InputError(pathString(file) + ": cannot read: " + e.what());
+  }
+  return parseLayout(std::string(bytes.begin(), bytes.end()), file);
+}
+
+Layout parseLayout(const std::string& text, const fs::path& file) {
   const std::string fname = pathString(file);
-  json j = readJsonFile(file);
+  json j;
+  try {
+    // A layout nests four levels; the limit keeps error messages (which print members) and anything
+    // recursive over the document away from a million nested brackets.
+    constexpr int kMaxDepth = 64;
+    j = json::parse(text, [&](int depth, json::parse_event_t, json&) {
+      if (depth > kMaxDepth)
+        throw InputError(fname + ": invalid JSON: nested deeper than " + std::to_string(kMaxDepth) + " levels");
+      return true;
+    });
+  } catch (const json::exception& e) {
+    throw InputError(fname + ": invalid JSON: " + e.what());
+  }
   if (!j.is_object()) throw InputError(fname + ": a layout must be a JSON object");
-  if (j.contains("version") && (!j["version"].is_number_integer() || j["version"].get<int>() != 1))
+  // Compared as a 64-bit integer: get<int>() would truncate 4294967297 to 1.
+  if (j.contains("version") && (!j["version"].is_number_integer() || j["version"].get<int64_t>() != 1))
     throw InputError(fname + ": unsupported layout version " + j["version"].dump() + " (expected 1)");
   if (!j.contains("blocks") || !j["blocks"].is_object()) throw InputError(fname + ": \"blocks\" (an object) missing");
   if (!j.contains("instances") || !j["instances"].is_array()) throw InputError(fname + ": \"instances\" (an array) missing");

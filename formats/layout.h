@@ -34,6 +34,11 @@ struct Layout {
 // with matrix, malformed members). Does not read the blocks. Throws InputError.
 Layout readLayout(const std::filesystem::path& file);
 
+// The same from the file's text (what readLayout calls after reading it; fuzzers and tests call it
+// without a file). `file` names the layout in messages and is the folder block paths resolve against;
+// it is not read. Only InputError escapes for bad input.
+Layout parseLayout(const std::string& text, const std::filesystem::path& file);
+
 // "instance 3 \"w0\"": how messages name an instance.
 std::string describeInstance(size_t index, const std::string& name);
 

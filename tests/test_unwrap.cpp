@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -252,6 +253,11 @@ LayoutCheck checkLayout(const BlockMesh& m, int R, int G, const std::string& wha
   EXPECT_EQ(all.zeroAreaUvTriangles, 0u) << what;
   EXPECT_EQ(all.outsideUvTriangles, 0u) << what;
   out.utilization = double(all.coveredTexels) / double(all.texels());
+  size_t nearEdge = 0;  // covered texels closer than G to the map's edge
+  for (int y = 0; y < R; ++y)
+    for (int x = 0; x < R; ++x)
+      if (all.covered[size_t(y) * R + x] && (x < G || y < G || x >= R - G || y >= R - G)) ++nearEdge;
+  EXPECT_EQ(nearEdge, 0u) << what;
   // Charts: triangles joined by an exactly shared UV value.
   std::vector<uint32_t> parent(m.triangles.size());
   std::iota(parent.begin(), parent.end(), 0u);
@@ -342,7 +348,9 @@ void expectOriginalKept(const fs::path& in, const fs::path& out, bool hadUv) {
       uint32_t va = a.mesh.triangles[t][k], vb = b.mesh.triangles[t][k];
       ASSERT_EQ(a.mesh.positions[va], b.mesh.positions[vb]) << "triangle " << t;
       ASSERT_EQ(a.mesh.normals[va], b.mesh.normals[vb]) << "triangle " << t;
-      if (hadUv) ASSERT_EQ(a.mesh.uvs[va], b.mesh.uvs[vb]) << "triangle " << t;
+      if (hadUv) {
+        ASSERT_EQ(a.mesh.uvs[va], b.mesh.uvs[vb]) << "triangle " << t;
+      }
     }
 }
 
@@ -363,7 +371,9 @@ UnwrapReport unwrapAndCheck(const fs::path& in, const fs::path& dir, const std::
   BlockMesh m = loadGltf(out, lo).mesh;
   LayoutCheck c = checkLayout(m, R, defaultGutter(R), name);
   EXPECT_NEAR(c.utilization, r.report.utilization, 1e-12) << name;
-  if (boxLike) EXPECT_GE(c.utilization, 0.5) << name;
+  if (boxLike) {
+    EXPECT_GE(c.utilization, 0.5) << name;
+  }
   expectOriginalKept(in, out, hadUv);
   // Materials, nodes, scenes and extensions are untouched.
   json a = glbJsonOrText(in), b = glbJson(out);
@@ -468,6 +478,24 @@ TEST(UvQuality, GoodTilingAndOutOfRangeSets) {
     EXPECT_NE(why.find("--unwrap"), std::string::npos) << why;
   }
   {
+    // A tiling atlas of many quads, each on the whole [0,1] square: counted on a coarser grid, quickly.
+    BlockMesh m;
+    for (int i = 0; i < 1000; ++i) addQuad(m, {float(i % 40), 0, float(i / 40)}, {0, 0, 1}, {1, 0, 0}, {0, 0, 1, 1});
+    ro.width = ro.height = 256;
+    TexelMap tm = rasterizeTexels(m, ro);
+    auto t0 = std::chrono::steady_clock::now();
+    UvQuality q = measureUvQuality(m, tm, 0);
+    double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_LT(q.claimResolution, 256);
+    EXPECT_GE(q.claimResolution, 64);
+    EXPECT_GT(q.overlapFraction, 0.99);
+    EXPECT_LT(sec, 2.0);
+    std::printf("tiling: claims on %d x %d in %.3f s\n", q.claimResolution, q.claimResolution, sec);
+    std::string why = uvUnusableReason(q);
+    EXPECT_NE(why.find("more than one triangle"), std::string::npos) << why;
+    ro.width = ro.height = 128;
+  }
+  {
     UvQualityThresholds th;
     UvQuality q;
     q.triangles = 10, q.zeroAreaTriangles = 5, q.zeroAreaFraction = 0.5, q.coveredTexels = q.claimedTexels = 100;
@@ -490,8 +518,12 @@ TEST(Unwrap, GeneratedBlocks) {
       EXPECT_EQ(r.lscmCharts, 0u) << g.name << ": hard-surface pieces are all planar";
       EXPECT_NEAR(r.meanStretch, 1.0, 1e-3) << g.name;
     }
-    if (g.name == "box") EXPECT_EQ(r.charts, 6u);
-    if (g.name == "cylinder" || g.name == "sphere") EXPECT_GT(r.lscmCharts, 0u);
+    if (g.name == "box") {
+      EXPECT_EQ(r.charts, 6u);
+    }
+    if (g.name == "cylinder" || g.name == "sphere") {
+      EXPECT_GT(r.lscmCharts, 0u);
+    }
   }
 }
 
@@ -715,8 +747,9 @@ TEST(Unwrap, CommandLine) {
   EXPECT_EQ(j["gutter"], 2);
   EXPECT_EQ(j["overlapTexels"], 0);
   EXPECT_GT(j["utilization"].get<double>(), 0.5);
-  r = runAobake("unwrap " + q(in) + " -o " + q(dir / "out2.glb"));
+  r = runAobake("unwrap " + q(in) + " -o " + q(dir / "out2.glb") + " --resolution 256");
   EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(sameBytes(dir / "out.glb", dir / "out2.glb")) << "two processes wrote different files";
   EXPECT_NE(r.out.find("utilization"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("TEXCOORD_1 written"), std::string::npos) << r.out;
   r = runAobake("unwrap " + q(in) + " -o " + q(dir / "out.gltf"));
@@ -834,4 +867,54 @@ TEST(Unwrap, HardCases) {
     UnwrapReport r = unwrapAndCheck(in, dir, name, /*hadUv=*/false, /*boxLike=*/false, /*validateOutput=*/false);
     printFigures(name, r);
   }
+}
+
+TEST(Unwrap, SplitCopiesQuantizedSparseAndMorphTargetAttributes) {
+  // The folded strip again, with an int8 normalized NORMAL (KHR_mesh_quantization, 3-byte elements in a
+  // 4-byte stride), a sparse TEXCOORD_0 and a morph target: after the split every attribute is copied per
+  // new vertex and reads back the same.
+  fs::path dir = scratchDir("unwrap-quantized");
+  std::vector<uint8_t> bin;
+  auto add = [&](const void* p, size_t n) { bin.insert(bin.end(), (const uint8_t*)p, (const uint8_t*)p + n); };
+  const float pos[12] = {0, 0, 0, 1, 0, 0, 1, 0, -1, 0, 1, 0};
+  const int8_t nrm[16] = {0, 127, 0, 0, 0, 127, 0, 0, 0, 127, 0, 0, 0, 0, 127, 0};
+  const float uv[8] = {0.1f, 0.1f, 0.9f, 0.1f, 0.9f, 0.9f, 0.1f, 0.9f};
+  const uint16_t idx[4] = {1, 2, 0, 3};
+  const uint8_t sparseIdx[4] = {2, 0, 0, 0};
+  const float sparseUv[2] = {0.5f, 0.75f};
+  const float target[12] = {0, 0.1f, 0, 0, 0.1f, 0, 0, 0.2f, 0, 0, 0.3f, 0};
+  add(pos, 48), add(nrm, 16), add(uv, 32), add(idx, 8), add(sparseIdx, 4), add(sparseUv, 8), add(target, 48);
+  json j = json::parse(R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],
+    "extensionsUsed":["KHR_mesh_quantization"],"extensionsRequired":["KHR_mesh_quantization"],
+    "meshes":[{"name":"Fold","weights":[0.0],"primitives":[{"attributes":{"POSITION":0,"NORMAL":1,"TEXCOORD_0":2},
+      "indices":3,"mode":5,"targets":[{"POSITION":4}]}]}],
+    "accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[0,0,-1],"max":[1,1,0]},
+      {"bufferView":1,"componentType":5120,"normalized":true,"count":4,"type":"VEC3"},
+      {"bufferView":2,"componentType":5126,"count":4,"type":"VEC2",
+       "sparse":{"count":1,"indices":{"bufferView":4,"componentType":5121},"values":{"bufferView":5}}},
+      {"bufferView":3,"componentType":5123,"count":4,"type":"SCALAR"},
+      {"bufferView":6,"componentType":5126,"count":4,"type":"VEC3","min":[0,0.1,0],"max":[0,0.3,0]}],
+    "bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":48},{"buffer":0,"byteOffset":48,"byteLength":16,"byteStride":4},
+      {"buffer":0,"byteOffset":64,"byteLength":32},{"buffer":0,"byteOffset":96,"byteLength":8},
+      {"buffer":0,"byteOffset":104,"byteLength":1},{"buffer":0,"byteOffset":108,"byteLength":8},
+      {"buffer":0,"byteOffset":116,"byteLength":48}]})");
+  j["buffers"] = {{{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(bin)}}};
+  writeJson(dir / "q.gltf", j);
+  UnwrapOptions opt;
+  opt.resolution = 128;
+  UnwrapResult r = unwrapGltf(dir / "q.gltf", dir / "q.glb", opt);
+  EXPECT_EQ(r.report.splitPrimitives, 1u);
+  EXPECT_EQ(r.report.addedVertices, 2u);
+  expectOriginalKept(dir / "q.gltf", dir / "q.glb", true);
+  json o = glbJson(dir / "q.glb");
+  const auto& p = o["meshes"][0]["primitives"][0];
+  const json& n = o["accessors"][p["attributes"]["NORMAL"].get<int>()];
+  EXPECT_EQ(n["componentType"], 5120);
+  EXPECT_EQ(n["normalized"], true);
+  EXPECT_EQ(o["bufferViews"][n["bufferView"].get<int>()]["byteStride"], 4);
+  EXPECT_FALSE(o["accessors"][p["attributes"]["TEXCOORD_0"].get<int>()].contains("sparse"));
+  EXPECT_EQ(o["accessors"][p["targets"][0]["POSITION"].get<int>()]["count"], 6);
+  EXPECT_EQ(o["meshes"][0]["weights"], j["meshes"][0]["weights"]);
+  EXPECT_EQ(o["extensionsRequired"], j["extensionsRequired"]);
+  expectValid(dir / "q.glb");
 }

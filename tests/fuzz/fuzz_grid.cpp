@@ -1,0 +1,24 @@
+// libFuzzer target: the EXR reader and the grid validation (formats/exr_io.h, formats/grid_file.h) on
+// arbitrary bytes, as `aobake inspect` and the assembly read a NAME.grid.exr. Only aobake::Error may
+// escape. OpenEXR itself is not instrumented: it is exercised, but libFuzzer steers by aobake's code.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "bake/errors.h"
+#include "formats/exr_io.h"
+#include "formats/grid_file.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::vector<uint8_t> bytes(data, data + size);
+  // Lower than the defaults so that each input stays fast; the size checks are the same code.
+  aobake::ExrReadLimits limits;
+  limits.maxPixels = uint64_t(1) << 22;
+  limits.maxPlaneBytes = uint64_t(16) << 20;
+  try {
+    aobake::ExrImage image = aobake::readExrFromMemory(bytes, "fuzz.grid.exr", limits);
+    aobake::gridFromExr(image, "fuzz.grid.exr");
+  } catch (const aobake::Error&) {
+  }
+  return 0;
+}
