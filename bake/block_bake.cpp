@@ -13,6 +13,8 @@
 #include "bake/memory_budget.h"
 #include "bake/ray_scene.h"
 #include "bake/texel_raster.h"
+#include "bake/uv_quality.h"
+#include "bake/uv_unwrap.h"
 #include "formats/bake_report.h"
 #include "formats/exr_io.h"
 #include "formats/file_util.h"
@@ -43,6 +45,8 @@ json bakeParameters(const BakeOptions& o) {
   p["ignoreBackfaces"] = o.ignoreBackfaces;
   p["errorMap"] = o.errorMap;
   p["seed"] = o.seed;
+  p["unwrap"] = o.unwrap;
+  p["allowOverlap"] = o.allowOverlap;
   if (o.grid) {
     p["grid"] = {{"points", o.gridPoints}, {"samples", o.gridSamples}, {"direction", o.gridDirection}};
     if (std::isinf(o.distance)) p["grid"]["margin"] = o.gridMargin;
@@ -106,12 +110,12 @@ void addCommonAttributes(ExrImage& img, const BakeOptions& o, const std::string&
   img.set("aobake:seed", std::to_string(o.seed));
 }
 
-bool upToDate(const fs::path& jsonPath, const fs::path& outDir, const std::string& inputHash, const json& params) {
+bool upToDate(const fs::path& jsonPath, const fs::path& outDir, const std::string& sourceHash, const json& params) {
   std::error_code ec;
   if (!fs::is_regular_file(jsonPath, ec)) return false;
   try {
     json old = json::parse(std::ifstream(jsonPath));
-    if (old.value("inputHash", "") != inputHash || old.value("parameters", json()) != params) return false;
+    if (old.value("sourceHash", "") != sourceHash || old.value("parameters", json()) != params) return false;
     for (const auto& [key, file] : old.at("outputs").items())
       if (!fs::is_regular_file(outDir / fs::u8path(file.get<std::string>()), ec)) return false;
     return true;
@@ -134,21 +138,46 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
     if (log) log("warning: " + w);
   };
 
+  // The block as given (with --unwrap its UVs are not needed: a new set is made).
   GltfLoadOptions lo;
-  lo.uvSet = o.uvSet;
-  lo.requireUv = true;
+  lo.uvSet = o.unwrap ? -1 : o.uvSet;
+  lo.requireUv = !o.unwrap;
   lo.allowExternal = o.allowExternal;
   GltfLoadResult loaded = loadGltf(input, lo);
-  const BlockMesh& mesh = loaded.mesh;
-  const std::string inputHash = hashFiles(loaded.files);
+  const std::string sourceHash = hashFiles(loaded.files);
   const json params = bakeParameters(o);
   const fs::path jsonPath = outDir / fs::u8path(name + ".bake.json");
 
-  if (!o.force && upToDate(jsonPath, outDir, inputHash, params)) {
+  if (!o.force && upToDate(jsonPath, outDir, sourceHash, params)) {
     res.skipped = true;
     res.report = json::parse(std::ifstream(jsonPath));
     return res;
   }
+
+  // With --unwrap the maps belong to a copy of the block that carries generated lightmap UVs; the report
+  // records that file and UV set, so the assembly, the reference and level.gltf use the same.
+  fs::path bakeInput = input;
+  BakeOptions eff = o;
+  json unwrapReport;
+  if (o.unwrap) {
+    std::error_code ec;
+    fs::create_directories(outDir, ec);
+    if (ec) throw OutputError(pathString(outDir) + ": cannot create the output folder: " + ec.message());
+    UnwrapOptions uo;
+    uo.resolution = o.resolution;
+    uo.gutter = o.gutter;
+    uo.allowExternal = o.allowExternal;
+    UnwrapResult ur = unwrapGltf(input, outDir / fs::u8path(name + ".unwrapped.glb"), uo);
+    bakeInput = ur.output;
+    eff.uvSet = ur.uvSet;
+    unwrapReport = json::parse(unwrapReportJson(ur.report));
+    GltfLoadOptions ul;
+    ul.uvSet = ur.uvSet;
+    ul.allowExternal = true;  // the copy sits in the output folder; its source was checked above
+    loaded = loadGltf(bakeInput, ul);
+  }
+  const BlockMesh& mesh = loaded.mesh;
+  const std::string inputHash = o.unwrap ? hashFiles(loaded.files) : sourceHash;
   checkMemory(estimateBakeBytes(mesh.triangles.size(), mesh.positions.size(), o), pathString(input) + ": the bake at " +
                                                                                std::to_string(o.resolution) + "x" +
                                                                                std::to_string(o.resolution));
@@ -162,7 +191,15 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
   if (progress && !progress("texels", 0.0)) throw InterruptedError();
   TexelMap texels = rasterizeTexels(mesh, ro);
   if (interruptFlag()) throw InterruptedError();
-  const std::string uvName = "TEXCOORD_" + std::to_string(o.uvSet);
+  const std::string uvName = "TEXCOORD_" + std::to_string(eff.uvSet);
+  // A UV set made for colour (palette lookups, tiling atlases) cannot carry an AO map.
+  const UvQuality quality = measureUvQuality(mesh, texels, eff.uvSet);
+  const std::string unusable = uvUnusableReason(quality);
+  if (!unusable.empty()) {
+    // Generated UVs are clean except where a mesh placed by several nodes shares its charts (warned by the unwrap).
+    if (!o.allowOverlap && !o.unwrap) throw InputError(pathString(input) + ": " + unusable);
+    warn(pathString(input) + ": " + unusable + "; baking anyway (--allow-overlap)", warnings);
+  }
   if (texels.coveredTexels == 0)
     throw InputError(pathString(input) + ": " + uvName + " covers no texel of the map (all UV triangles have zero "
                                                          "area or lie outside [0,1]); use --unwrap to generate UVs");
@@ -244,7 +281,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
       img.planes[0][i] = v[i].x, img.planes[1][i] = v[i].y, img.planes[2][i] = v[i].z;
       img.planes[3][i] = texels.covered[i] ? 1.0f : 0.0f;
     }
-    addCommonAttributes(img, o, name, inputHash);
+    addCommonAttributes(img, eff, name, inputHash);
     img.set("aobake:content", std::string(what));
     return img;
   };
@@ -253,7 +290,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
     img.width = W, img.height = H;
     img.channels = {"Y"};
     img.planes = {V};
-    addCommonAttributes(img, o, name, inputHash);
+    addCommonAttributes(img, eff, name, inputHash);
     img.set("aobake:content", std::string("visibility V = 1 - AO (1 = unoccluded)"));
     writeExr(outDir / fs::u8path(name + ".ao.exr"), img);
     outputs["ao"] = name + ".ao.exr";
@@ -271,7 +308,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
     img.planes.assign(3, std::vector<float>(N, 0.0f));
     img.planes[0] = err;
     for (size_t i = 0; i < N; ++i) img.planes[1][i] = float(baked.rays[i]), img.planes[2][i] = float(baked.inside[i]);
-    addCommonAttributes(img, o, name, inputHash);
+    addCommonAttributes(img, eff, name, inputHash);
     img.set("aobake:content", std::string("Y = estimated standard error of V; rays = rays cast; inside = 1 where most rays hit back faces"));
     writeExr(outDir / fs::u8path(name + ".error.exr"), img);
     outputs["error"] = name + ".error.exr";
@@ -279,7 +316,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
 
   if (o.grid) {
     ExrImage common;
-    addCommonAttributes(common, o, name, inputHash);
+    addCommonAttributes(common, eff, name, inputHash);
     common.set("aobake:gridPoints", o.gridPoints);
     if (std::isinf(o.distance)) common.set("aobake:gridMargin", o.gridMargin);
     writeGridFile(outDir / fs::u8path(name + ".grid.exr"), grid.grid, common.attributes);
@@ -295,9 +332,17 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
   rep["version"] = 1;
   rep["aobake"] = AOBAKE_VERSION;
   rep["block"] = name;
-  rep["input"] = relativePathString(input, outDir);
+  rep["input"] = relativePathString(bakeInput, outDir);  // the file the maps belong to (the copy with --unwrap)
   rep["inputHash"] = inputHash;
-  rep["uvSet"] = o.uvSet;
+  rep["source"] = relativePathString(input, outDir);
+  rep["sourceHash"] = sourceHash;
+  rep["uvSet"] = eff.uvSet;
+  if (o.unwrap) rep["unwrap"] = unwrapReport;
+  rep["uvQuality"] = {{"zeroAreaFraction", quality.zeroAreaFraction},
+                      {"overlapFraction", quality.overlapFraction},
+                      {"outsideFraction", quality.outsideFraction},
+                      {"min", {quality.min.x, quality.min.y}},
+                      {"max", {quality.max.x, quality.max.y}}};
   rep["command"] = o.commandLine;
   rep["parameters"] = params;
   rep["outputs"] = outputs;

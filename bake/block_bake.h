@@ -31,6 +31,8 @@ struct BakeOptions {
   uint64_t seed = 0;           // sampling seed
   bool force = false;          // bake even when the outputs are up to date
   bool allowExternal = false;  // accept glTF buffer URIs outside the asset's folder
+  bool unwrap = false;         // bake on a copy with generated lightmap UVs (NAME.unwrapped.glb, bake/uv_unwrap.h)
+  bool allowOverlap = false;   // bake a UV set that the quality check refuses (bake/uv_quality.h)
   // AO grid (DESIGN.md 3.4)
   bool grid = true;            // write NAME.grid.exr
   int gridPoints = 32;         // points along the grid box's longest axis

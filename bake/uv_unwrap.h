@@ -19,13 +19,15 @@
 //   4. Charts are scaled to their 3D area (uniform texel density), rotated to their minimum-area bounding
 //      rectangle, and packed into the R x R map at one global scale (texels per metre): each chart's
 //      footprint is rasterized conservatively at that scale (every texel its triangles touch, which is a
-//      superset of what bake/texel_raster.h covers) and dilated by G texels (Chebyshev); charts go, in order
-//      of decreasing height, into a skyline with per-column footprint profiles (4 rotations, the lowest
-//      bottom edge wins, then the lowest top, leftmost x). Dilated footprints never overlap and stay inside
-//      the map, so covered texels of two charts are >= 2G+1 texels apart (Chebyshev) and >= G from the
-//      map's edge. The global scale is the largest that fits, found by shrinking by 10% steps from the
-//      area bound and then 12 bisection steps. Charts sit at whole-texel offsets. Everything is
-//      deterministic (no threads, no hash-order dependence): the same input gives byte-identical output.
+//      superset of what bake/texel_raster.h covers) and dilated by G texels (Chebyshev); charts go one by
+//      one into a skyline with per-column footprint profiles, trying 4 quarter turns and every x. Dilated
+//      footprints never overlap and stay inside the map, so covered texels of two charts are >= 2G+1
+//      texels apart (Chebyshev) and >= G from the map's edge. The global scale is the largest that fits:
+//      from the area bound down in 10 % steps, then bisection to 0.05 %. Four heuristics are tried (charts
+//      by decreasing area or by decreasing shorter side; place where the top edge is lowest, or where
+//      the bottom edge is lowest) and the one reaching the largest scale wins. Charts sit at whole-texel
+//      offsets. Everything is deterministic (no threads, no hash-order dependence): the same input gives
+//      byte-identical output.
 //   5. The UVs go into the glTF copy per original primitive vertex (formats/gltf_uv_writer.h); vertices on
 //      chart seams are split there.
 //

@@ -130,6 +130,10 @@ Runner addBakeCommand(CLI::App& app) {
   c->add_option("--seed", a->opt.seed, "Sampling seed")->default_val(d.seed);
   c->add_flag("--force", a->opt.force, "Bake even when the outputs are up to date");
   c->add_flag("--allow-external", a->opt.allowExternal, "Read glTF buffers outside the asset's folder");
+  c->add_flag("--unwrap", a->opt.unwrap,
+              "Generate lightmap UVs first (a copy NAME.unwrapped.glb in DIR with a new TEXCOORD set) and bake on them");
+  c->add_flag("--allow-overlap", a->opt.allowOverlap,
+              "Bake a UV set the quality check refuses (overlapping, zero-area or out-of-range UVs)");
   c->add_flag("--no-grid", a->noGrid, "Do not bake the AO grid (NAME.grid.exr)");
   c->add_option("--grid", a->opt.gridPoints, "Grid points along the grid box's longest axis (others in proportion, >= 2)")
       ->default_val(d.gridPoints);

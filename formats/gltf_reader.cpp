@@ -716,7 +716,7 @@ void Reader::checkRequiredExtensions() const {
       return true;
     };
     j = nlohmann::json::parse(text.begin(), text.end(), depthGuard);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for numbers like 1e999
     std::string what = e.what();
     auto at = what.find("parse error");
     fail(name_ + ": invalid JSON: " + (at == std::string::npos ? what : what.substr(at)));

@@ -169,3 +169,26 @@ TEST(CliBake, OneBadBlockDoesNotStopTheOthers) {
   EXPECT_TRUE(fs::exists(d / "out" / "good.ao.exr"));
   EXPECT_FALSE(fs::exists(d / "out" / "bad.ao.exr"));
 }
+
+TEST(CliBake, PaletteUvsFailWithoutUnwrapAndBakeWithIt) {
+  fs::path kenney = fs::path(AOBAKE_SHARED_DIR) / "assets" / "kenney-starter-kit-fps" / "models";
+  if (!fs::is_directory(kenney)) GTEST_SKIP() << "../shared/assets is absent";
+  fs::path d = scratchDir("cli-palette");
+  for (const char* piece : {"wall-low.glb", "platform.glb"}) {
+    SCOPED_TRACE(piece);
+    RunResult r = runAobake("bake " + q(kenney / piece) + " -o " + q(d / "out") + " --resolution 64 --samples 8 --grid 4 --grid-samples 16 -q");
+    EXPECT_EQ(r.code, 3) << r.err;
+    EXPECT_NE(r.err.find("TEXCOORD_0 is unusable for an AO map: 100% of its triangles have zero area"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("--unwrap"), std::string::npos) << r.err;
+    RunResult u = runAobake("bake " + q(kenney / piece) + " -o " + q(d / "out") + " --resolution 64 --samples 8 --grid 4 --grid-samples 16 --unwrap -q");
+    ASSERT_EQ(u.code, 0) << u.err;
+    std::string stem = fs::path(piece).stem().string();
+    nlohmann::json rep = nlohmann::json::parse(readAll(d / "out" / (stem + ".bake.json")));
+    EXPECT_EQ(rep["input"], stem + ".unwrapped.glb");  // the maps belong to the copy with lightmap UVs
+    EXPECT_GE(rep["uvSet"].get<int>(), 1);
+    EXPECT_EQ(rep["texels"]["overlapTexels"], 0);
+    // Up to date the second time, although the copy is regenerated only when needed.
+    RunResult again = runAobake("bake " + q(kenney / piece) + " -o " + q(d / "out") + " --resolution 64 --samples 8 --grid 4 --grid-samples 16 --unwrap");
+    EXPECT_NE(again.err.find("up to date"), std::string::npos) << again.err;
+  }
+}

@@ -482,7 +482,9 @@ TEST(UvQuality, GoodTilingAndOutOfRangeSets) {
     BlockMesh m;
     for (int i = 0; i < 1000; ++i) addQuad(m, {float(i % 40), 0, float(i / 40)}, {0, 0, 1}, {1, 0, 0}, {0, 0, 1, 1});
     ro.width = ro.height = 256;
-    TexelMap tm = rasterizeTexels(m, ro);
+    BlockMesh one = m;  // the TexelMap of one quad: the claims are what is measured here (rasterizing all
+    one.triangles.resize(2), one.triSource.resize(2);  // 2000 full-map triangles takes seconds)
+    TexelMap tm = rasterizeTexels(one, ro);
     auto t0 = std::chrono::steady_clock::now();
     UvQuality q = measureUvQuality(m, tm, 0);
     double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
