@@ -13,8 +13,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::vector<uint8_t> bytes(data, data + size);
   // Lower than the defaults so that each input stays fast; the size checks are the same code.
   aobake::ExrReadLimits limits;
-  limits.maxPixels = uint64_t(1) << 22;
-  limits.maxPlaneBytes = uint64_t(16) << 20;
+  // (the planes of a 16 MiB cap, zero-filled per input, ran at 90 inputs/s; 1 MiB keeps thousands).
+  limits.maxPixels = uint64_t(1) << 18;
+  limits.maxPlaneBytes = uint64_t(1) << 20;
   try {
     aobake::ExrImage image = aobake::readExrFromMemory(bytes, "fuzz.grid.exr", limits);
     aobake::gridFromExr(image, "fuzz.grid.exr");
