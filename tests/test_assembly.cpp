@@ -4,6 +4,7 @@
 
 #include <cstring>
 #include <filesystem>
+#include <set>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
@@ -323,4 +324,49 @@ TEST(Assembly, TclipTableGivesNearlyTheClosedForm) {
   for (size_t i = 0; i < closed.V.size(); ++i) worst = std::max(worst, double(std::fabs(closed.V[i] - table.V[i])));
   EXPECT_GT(worst, 0.0);   // it is a different evaluation
   EXPECT_LT(worst, 3e-3);  // within the table's bilinear error (1.4e-3) per neighbour
+}
+
+TEST(Assembly, LevelGltfFromTheCommandLinePassesTheValidator) {
+  Kit k = bakeKit("asm-gltf", 2.0f, 8);
+  fs::path layout = writeLayout(k, "level.json", json::array({instance("floor", "floor", glm::dmat4(1.0)),
+                                                              instance("wall", "wall", translate(0, 0, -2.1)),
+                                                              instance("mirrored", "wall", translate(0, 0, 2.1) * scale(-1, 1, 1)),
+                                                              instance("far", "floor", translate(1e6, 0, 0))}));
+  RunResult r = runAobake("assemble " + q(layout) + " -o " + q(k.dir / "out") + " --gltf --json -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  json m = json::parse(r.out);
+  EXPECT_EQ(m["gltf"]["file"], "level.gltf");
+  json g = json::parse(readAll(k.dir / "out" / "level.gltf"));
+  // Every instance has its own material whose occlusionTexture is its map (the far floor: its block's own).
+  std::set<std::string> uris;
+  for (const auto& img : g["images"]) uris.insert(img["uri"].get<std::string>());
+  EXPECT_TRUE(uris.count("floor.ao.png"));
+  EXPECT_TRUE(uris.count("../baked/floor.ao.png"));
+  EXPECT_GE(g["materials"].size(), 4u);
+  fs::path validator = fs::path(AOBAKE_SOURCE_DIR) / "build" / "npm" / "node_modules" / "gltf-validator";
+  if (!fs::is_directory(validator) || std::system("command -v node >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "the glTF validator is not installed (scripts/install_validator.sh)";
+  std::string cmd = "node '" + (fs::path(AOBAKE_SOURCE_DIR) / "tests" / "validate_gltf.js").string() + "' '" +
+                    (k.dir / "out" / "level.gltf").string() + "' > '" + (k.dir / "validation.json").string() + "'";
+  int status = std::system(cmd.c_str());
+  json v = json::parse(readAll(k.dir / "validation.json"));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << v.dump(1);
+  EXPECT_EQ(v["numErrors"], 0) << v.dump(1);
+}
+
+TEST(Assembly, BakeWithALayoutBakesOnlyTheBlocksItUses) {
+  fs::path d = scratchDir("asm-bake-layout");
+  BlockMesh a, b;
+  addQuad(a, {-2, 0, -2}, {0, 0, 4}, {4, 0, 0});
+  addBox(b, {-1, 0, -1}, {1, 1, 1}, false);
+  writeGlb(d / "floor.glb", a);
+  writeGlb(d / "crate.glb", b);
+  writeText(d / "level.json", json({{"version", 1}, {"blocks", {{"floor", "baked/floor.bake.json"}}},
+                                    {"instances", {{{"block", "floor"}}}}}).dump());
+  RunResult r = runAobake("bake " + q(d / "floor.glb") + " " + q(d / "crate.glb") + " -o " + q(d / "baked") +
+                          " --layout " + q(d / "level.json") + " --resolution 16 --samples 8 --grid 4 --grid-samples 16");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("baking 1 of 2 inputs"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(d / "baked" / "floor.bake.json"));
+  EXPECT_FALSE(fs::exists(d / "baked" / "crate.bake.json"));
 }
