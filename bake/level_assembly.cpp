@@ -28,6 +28,41 @@ std::string instanceFileStem(const std::string& name) {
   return s;
 }
 
+std::vector<std::string> instanceFileStems(const Layout& layout) {
+  std::vector<std::string> stems(layout.instances.size());
+  std::set<std::string> used;
+  for (size_t i = 0; i < stems.size(); ++i) {
+    std::string s = instanceFileStem(layout.instances[i].name), base = s;
+    for (int k = 2; !used.insert(s).second; ++k) s = base + "~" + std::to_string(k);
+    stems[i] = s;
+  }
+  return stems;
+}
+
+std::vector<size_t> firstInstanceOfBlocks(const Layout& layout) {
+  std::vector<size_t> first(layout.blockNames.size(), SIZE_MAX);
+  for (size_t i = 0; i < layout.instances.size(); ++i)
+    if (first[layout.instances[i].blockIndex] == SIZE_MAX) first[layout.instances[i].blockIndex] = i;
+  return first;
+}
+
+std::pair<fs::path, fs::path> writeInstanceMap(const fs::path& dir, const std::string& stem, int width, int height,
+                                               std::vector<float> visibility, const std::string& content,
+                                               const std::string& commandLine, const std::vector<ExrAttribute>& attributes) {
+  ExrImage img;
+  img.width = width, img.height = height;
+  img.channels = {"Y"};
+  img.planes = {std::move(visibility)};
+  img.set("aobake:version", std::string(AOBAKE_VERSION));
+  img.set("aobake:command", commandLine);
+  img.set("aobake:content", content);
+  for (const auto& a : attributes) img.set(a.name, a.value);
+  const fs::path exr = dir / fs::u8path(stem + ".ao.exr"), png = dir / fs::u8path(stem + ".ao.png");
+  writeExr(exr, img);
+  writePng16Grey(png, width, height, img.planes[0]);
+  return {exr, png};
+}
+
 std::vector<float> readTclipTable(const fs::path& file, int& size) {
   ExrImage img = readExr(file);
   if (img.width != img.height || img.width < 2 || img.planes.size() != 1)
@@ -46,11 +81,7 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
 
   // Read every block the layout uses (and only those), naming the first instance that uses each.
   std::vector<BakedBlock> blocks(layout.blockNames.size());
-  std::vector<size_t> firstUse(blocks.size(), SIZE_MAX);
-  for (size_t i = 0; i < layout.instances.size(); ++i) {
-    int b = layout.instances[i].blockIndex;
-    if (firstUse[b] == SIZE_MAX) firstUse[b] = i;
-  }
+  const std::vector<size_t> firstUse = firstInstanceOfBlocks(layout);
   size_t need = 0;
   for (size_t b = 0; b < blocks.size(); ++b) {
     const auto& inst = layout.instances[firstUse[b]];
@@ -79,14 +110,7 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
   int tableSize = 0;
   if (!opt.tclipFile.empty()) table = readTclipTable(opt.tclipFile, tableSize);
 
-  // Output names, unique after sanitizing.
-  std::vector<std::string> stems(layout.instances.size());
-  std::set<std::string> used;
-  for (size_t i = 0; i < layout.instances.size(); ++i) {
-    std::string s = instanceFileStem(layout.instances[i].name), base = s;
-    for (int k = 2; !used.insert(s).second; ++k) s = base + "~" + std::to_string(k);
-    stems[i] = s;
-  }
+  const std::vector<std::string> stems = instanceFileStems(layout);
 
   std::error_code ec;
   fs::create_directories(outDir, ec);
@@ -126,25 +150,16 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
     e["changedTexels"] = r.changedTexels;
     e["minV"] = r.minV;
     e["evaluations"] = r.evaluations;
-    const fs::path exr = outDir / fs::u8path(stems[r.instance] + ".ao.exr");
-    const fs::path png = outDir / fs::u8path(stems[r.instance] + ".ao.png");
+    fs::path exr = outDir / fs::u8path(stems[r.instance] + ".ao.exr");
+    fs::path png = outDir / fs::u8path(stems[r.instance] + ".ao.png");
     if (write) {
       auto w0 = std::chrono::steady_clock::now();
-      ExrImage img;
-      img.width = B.width, img.height = B.height;
-      img.channels = {"Y"};
-      img.planes = {std::move(r.visibility)};
-      img.set("aobake:version", std::string(AOBAKE_VERSION));
-      img.set("aobake:command", opt.commandLine);
-      img.set("aobake:content", std::string("visibility V = 1 - AO of an assembled instance (1 = unoccluded)"));
-      img.set("aobake:instance", li.name);
-      img.set("aobake:block", li.block);
-      img.set("aobake:variant", variant);
-      img.set("aobake:tclip", opt.tclipFile.empty() ? std::string("closed form") : pathString(opt.tclipFile));
-      img.set("aobake:distance", B.distance);
-      img.set("aobake:uvSet", B.uvSet);
-      writeExr(exr, img);
-      writePng16Grey(png, B.width, B.height, img.planes[0]);
+      std::tie(exr, png) = writeInstanceMap(
+          outDir, stems[r.instance], B.width, B.height, std::move(r.visibility),
+          "visibility V = 1 - AO of an assembled instance (1 = unoccluded)", opt.commandLine,
+          {{"aobake:instance", li.name}, {"aobake:block", li.block}, {"aobake:variant", variant},
+           {"aobake:tclip", opt.tclipFile.empty() ? std::string("closed form") : pathString(opt.tclipFile)},
+           {"aobake:distance", B.distance}, {"aobake:uvSet", B.uvSet}});
       writeSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
       maps[r.instance] = png;
       e["map"] = relativePathString(exr, outDir);

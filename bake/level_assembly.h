@@ -11,6 +11,8 @@
 
 #include "bake/block_bake.h"
 #include "bake/compositor.h"
+#include "formats/exr_io.h"
+#include "formats/layout.h"
 
 namespace aobake {
 
@@ -25,8 +27,20 @@ struct AssembleOptions {
 nlohmann::json assembleLevel(const std::filesystem::path& layout, const std::filesystem::path& outDir,
                              const AssembleOptions& opt, const ProgressFn& progress = {}, const LogFn& log = {});
 
-// A file-name-safe, unique-in-the-layout stem for an instance's outputs.
+// A file-name-safe stem for an instance's outputs.
 std::string instanceFileStem(const std::string& name);
+
+// The output stems of a layout's instances: file-name-safe and unique (NAME, NAME~2, ...).
+std::vector<std::string> instanceFileStems(const Layout& layout);
+
+// For every block of a layout, the index of the first instance that uses it (messages name it).
+std::vector<size_t> firstInstanceOfBlocks(const Layout& layout);
+
+// Writes an instance's map as STEM.ao.exr (with the common header, `content` and `attributes`) and
+// STEM.ao.png in `dir`; returns {exr, png}.
+std::pair<std::filesystem::path, std::filesystem::path> writeInstanceMap(
+    const std::filesystem::path& dir, const std::string& stem, int width, int height, std::vector<float> visibility,
+    const std::string& content, const std::string& commandLine, const std::vector<ExrAttribute>& attributes);
 
 // Reads a T_clip table written by `aobake tclip` (square, one channel, finite values in [0,1]).
 std::vector<float> readTclipTable(const std::filesystem::path& file, int& size);

@@ -51,9 +51,7 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
   if (opt.samples < 0 || opt.targetError < 0) throw InputError("--samples and --target-error must be positive");
 
   std::vector<RefBlock> blocks(layout.blockNames.size());
-  std::vector<size_t> firstUse(blocks.size(), SIZE_MAX);
-  for (size_t i = 0; i < layout.instances.size(); ++i)
-    if (firstUse[layout.instances[i].blockIndex] == SIZE_MAX) firstUse[layout.instances[i].blockIndex] = i;
+  const std::vector<size_t> firstUse = firstInstanceOfBlocks(layout);
   size_t need = 0;
   for (size_t b = 0; b < blocks.size(); ++b) {
     const auto& inst = layout.instances[firstUse[b]];
@@ -110,13 +108,7 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
   fs::create_directories(outDir, ec);
   if (ec) throw OutputError(pathString(outDir) + ": cannot create the output folder: " + ec.message());
   removeStaleTemporaries(outDir);
-  std::vector<std::string> stems(layout.instances.size());
-  std::set<std::string> used;
-  for (size_t i = 0; i < stems.size(); ++i) {
-    std::string s = instanceFileStem(layout.instances[i].name), base = s;
-    for (int k = 2; !used.insert(s).second; ++k) s = base + "~" + std::to_string(k);
-    stems[i] = s;
-  }
+  const std::vector<std::string> stems = instanceFileStems(layout);
 
   json instances = json::array();
   uint64_t rays = 0;
@@ -146,22 +138,13 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
     float minV = 1;
     for (size_t t = 0; t < V.size(); ++t)
       if (B.texels.covered[t]) minV = std::min(minV, V[t]);
-    ExrImage img;
-    img.width = B.texels.width, img.height = B.texels.height;
-    img.channels = {"Y"};
-    img.planes = {V};
-    img.set("aobake:version", std::string(AOBAKE_VERSION));
-    img.set("aobake:command", opt.commandLine);
-    img.set("aobake:content", std::string("reference visibility V = 1 - AO of an instance traced against the whole level"));
-    img.set("aobake:instance", li.name);
-    img.set("aobake:block", li.block);
-    img.set("aobake:distance", D);
-    if (ao.targetError > 0) img.set("aobake:targetError", float(ao.targetError));
-    else img.set("aobake:samples", ao.samples);
-    img.set("aobake:seed", std::to_string(ao.seed));
-    const fs::path exr = outDir / fs::u8path(stems[i] + ".ao.exr"), png = outDir / fs::u8path(stems[i] + ".ao.png");
-    writeExr(exr, img);
-    writePng16Grey(png, img.width, img.height, V);
+    std::vector<ExrAttribute> attrs = {{"aobake:instance", li.name}, {"aobake:block", li.block},
+                                       {"aobake:distance", D}, {"aobake:seed", std::to_string(ao.seed)}};
+    if (ao.targetError > 0) attrs.push_back({"aobake:targetError", float(ao.targetError)});
+    else attrs.push_back({"aobake:samples", ao.samples});
+    const auto [exr, png] = writeInstanceMap(outDir, stems[i], B.texels.width, B.texels.height, std::move(V),
+                                             "reference visibility V = 1 - AO of an instance traced against the whole level",
+                                             opt.commandLine, attrs);
     instances.push_back({{"name", li.name},
                          {"block", li.block},
                          {"map", relativePathString(exr, outDir)},
