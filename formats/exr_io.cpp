@@ -187,9 +187,16 @@ int fixedAttributeSize(const std::string& type) {
 
 // Walks the header as OpenEXR will read it and checks what OpenEXR 3.1 would trust: each attribute's
 // declared size against the bytes left in the file (it allocates that size, up to 2 GiB, before reading
-// the value), fixed-size types, and the inner sizes of preview images. Returns the offset just past the
-// header (where the chunk offset table starts).
-uint64_t prescanHeader(Imf::IStream& is, uint64_t size, const std::string& name) {
+// the value), and that every value takes exactly its declared size as OpenEXR parses it (fixed-size
+// types, channel lists, float vectors, preview images). OpenEXR reads a channel list up to its
+// terminating NUL whatever its size says: a list that ends before its size would make OpenEXR parse the
+// rest as further attributes, which this walk never checked (one claiming 2 GiB, say).
+struct HeaderScan {
+  int version = 0;         // the version field (format version and flags)
+  uint64_t headerEnd = 0;  // the offset just past the header, where the chunk offset table starts
+};
+
+HeaderScan prescanHeader(Imf::IStream& is, uint64_t size, const std::string& name) {
   auto fail = [&](const std::string& what) -> void { throw InputError(name + ": not a readable EXR file: " + what); };
   auto read32 = [&](const char* what) {
     if (is.tellg() + 4 > size) fail(std::string("truncated in the header (") + what + ")");
@@ -197,30 +204,32 @@ uint64_t prescanHeader(Imf::IStream& is, uint64_t size, const std::string& name)
     is.read(reinterpret_cast<char*>(b), 4);
     return uint32_t(b[0]) | uint32_t(b[1]) << 8 | uint32_t(b[2]) << 16 | uint32_t(b[3]) << 24;
   };
-  // Names end with a NUL within Name::SIZE (256) bytes, as Xdr::read reads them.
-  auto readName = [&](const char* what) {
+  // Names end with a NUL within Name::SIZE (256) bytes, as Xdr::read reads them, and before `end`.
+  auto readName = [&](const std::string& what, uint64_t end) {
     std::string s;
     for (;;) {
-      if (is.tellg() >= size) fail(std::string("truncated in the header (") + what + ")");
+      if (is.tellg() >= end)
+        fail(end == size ? "truncated in the header (" + what + ")" : what + " runs past the attribute's size");
       char c;
       is.read(&c, 1);
       if (c == 0) return s;
-      if (s.size() == 255) fail(std::string(what) + " longer than 255 bytes");
+      if (s.size() == 255) fail(what + " longer than 255 bytes");
       s += c;
     }
   };
   is.seekg(0);
   if (size < 8) fail("the file has " + std::to_string(size) + " bytes");
   if (read32("magic number") != uint32_t(Imf::MAGIC)) fail("no OpenEXR magic number");
-  const uint32_t version = read32("version");
-  if (Imf::getVersion(int(version)) != Imf::EXR_VERSION)
-    fail("format version " + std::to_string(Imf::getVersion(int(version))) + " (expected 2)");
-  if (Imf::isMultiPart(int(version))) fail("multi-part files are not supported");
-  if (Imf::isNonImage(int(version))) fail("deep files are not supported");
-  for (int count = 0;; ++count) {
-    const std::string attr = readName("attribute name");
+  HeaderScan scan;
+  scan.version = int(read32("version"));
+  if (Imf::getVersion(scan.version) != Imf::EXR_VERSION)
+    fail("format version " + std::to_string(Imf::getVersion(scan.version)) + " (expected 2)");
+  if (Imf::isMultiPart(scan.version)) fail("multi-part files are not supported");
+  if (Imf::isNonImage(scan.version)) fail("deep files are not supported");
+  for (;;) {
+    const std::string attr = readName("attribute name", size);
     if (attr.empty()) break;
-    const std::string type = readName("attribute type");
+    const std::string type = readName("attribute type", size);
     const uint32_t len = read32("attribute size");
     const std::string where = "header attribute " + attr + " (" + type + ")";
     const uint64_t at = is.tellg();
@@ -234,11 +243,30 @@ uint64_t prescanHeader(Imf::IStream& is, uint64_t size, const std::string& name)
       if (len < 8) fail(where + ": size " + std::to_string(len) + " is too small");
       const uint64_t w = read32("preview"), h = read32("preview");
       if (8 + w * h * 4 != len) fail(where + ": " + std::to_string(w) + " x " + std::to_string(h) + " does not match its size");
+    } else if (type == "chlist") {
+      // Channels: name, NUL, 16 bytes (type, pLinear, reserved, x and y sampling); an empty name ends the list.
+      for (;;) {
+        const std::string channel = readName(where + ": a channel name", at + len);
+        if (channel.empty()) break;
+        if (is.tellg() + 16 > at + len) fail(where + ": channel " + channel + " runs past the attribute's size");
+        is.seekg(is.tellg() + 16);
+      }
+      if (is.tellg() != at + len)
+        fail(where + ": the channel list ends " + std::to_string(at + len - is.tellg()) +
+             " bytes before the attribute's size");
+    } else if (type == "floatvector" && len % 4) {
+      fail(where + ": size " + std::to_string(len) + " is not a multiple of 4");
     }
     is.seekg(at + len);
   }
-  return is.tellg();
+  scan.headerEnd = is.tellg();
+  return scan;
 }
+
+// The plausibility bound on what the planes of a file of `size` bytes may take (see ExrReadLimits):
+// deflate, which ZIP compression is, cannot exceed 1032:1; constant maps reach about 1000:1.
+constexpr uint64_t kAlwaysPlausibleBytes = uint64_t(64) << 20;
+constexpr uint64_t kMaxCompressionRatio = 16384;
 
 // Scan lines per chunk (OpenEXR's line buffers); unknown kinds count as 1, the strictest bound.
 uint64_t linesPerChunk(Imf::Compression c) {
@@ -260,17 +288,12 @@ ExrImage readExrStream(Imf::IStream& is, uint64_t size, const std::string& name,
   registerTypes();
   ExrImage img;
   try {
-    const uint64_t headerEnd = prescanHeader(is, size, name);
+    const HeaderScan scan = prescanHeader(is, size, name);
+    const uint64_t headerEnd = scan.headerEnd;
+    int version = scan.version;  // Header::readFrom takes it by reference
     // Read the header alone first (now safe to), to check the sizes the pixels would need before
     // OpenEXR allocates its offset tables and line buffers and this reader its planes.
-    is.seekg(4);
-    int version = 0;
-    {
-      char v[4];
-      is.read(v, 4);
-      version = int(uint32_t(uint8_t(v[0])) | uint32_t(uint8_t(v[1])) << 8 | uint32_t(uint8_t(v[2])) << 16 |
-                    uint32_t(uint8_t(v[3])) << 24);
-    }
+    is.seekg(8);
     Imf::Header header;
     header.readFrom(is, version);
     header.sanityCheck(Imf::isTiled(version));
@@ -281,7 +304,7 @@ ExrImage readExrStream(Imf::IStream& is, uint64_t size, const std::string& name,
     uint64_t channels = 0;
     for (auto it = header.channels().begin(); it != header.channels().end(); ++it) ++channels;
     const uint64_t planeBytes = uint64_t(w) * uint64_t(h) * channels * sizeof(float);
-    const uint64_t plausible = std::max<uint64_t>(uint64_t(64) << 20, size * 16384);
+    const uint64_t plausible = std::max(kAlwaysPlausibleBytes, size * kMaxCompressionRatio);
     if (planeBytes > plausible || (limits.maxPlaneBytes && planeBytes > limits.maxPlaneBytes))
       throw InputError(name + ": implausible data window " + std::to_string(w) + "x" + std::to_string(h) + " with " +
                        std::to_string(channels) + " channels for a file of " + std::to_string(size) + " bytes");

@@ -3,6 +3,7 @@
 #include "formats/gltf_reader.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -333,6 +334,18 @@ glm::dmat4 localTransform(const tinygltf::Node& n) {
   return m;
 }
 
+// An index held in a tinygltf::Value (extension members, which tinygltf keeps as generic values): -1
+// unless it is a non-negative integer in int's range. Value::GetNumberAsInt converts any double to int,
+// 1e300 included, which is undefined behaviour (UBSan: "outside the range of representable values").
+int valueIndex(const tinygltf::Value& v) {
+  if (v.IsInt()) return std::max(v.GetNumberAsInt(), -1);
+  if (v.IsReal()) {
+    const double d = v.GetNumberAsDouble();
+    if (d >= 0 && d <= double(INT_MAX) && d == std::floor(d)) return int(d);
+  }
+  return -1;
+}
+
 bool finiteMat(const glm::dmat4& m) {
   for (int c = 0; c < 4; ++c)
     for (int r = 0; r < 4; ++r)
@@ -361,7 +374,9 @@ void Reader::visitNode(int node, const glm::dmat4& parent, int depth) {
       size_t count = 0;
       auto get = [&](const char* key, int comps, std::vector<double>& v) {
         if (attrs.Has(key)) {
-          v = readAccessor(attrs.Get(key).GetNumberAsInt(), comps, ctx + " " + key);
+          const int index = valueIndex(attrs.Get(key));
+          if (index < 0) fail(ctx + " " + key + ": not an accessor index");
+          v = readAccessor(index, comps, ctx + " " + key);
           count = std::max(count, v.size() / comps);
         }
       };
@@ -403,7 +418,7 @@ glm::dmat3 Reader::uvTransform(const tinygltf::Primitive& p, int, int) const {
     if (it == ext.end()) return false;
     const auto& v = it->second;
     int tc = texCoord;
-    if (v.Has("texCoord")) tc = v.Get("texCoord").GetNumberAsInt();
+    if (v.Has("texCoord")) tc = valueIndex(v.Get("texCoord"));
     if (tc != opt_.uvSet) return false;
     double ox = 0, oy = 0, rot = 0, sx = 1, sy = 1;
     if (v.Has("offset") && v.Get("offset").ArrayLen() == 2) {

@@ -180,6 +180,40 @@ def exr(width, height, planes, attributes, compression=NO_COMPRESSION, version=2
     return header + table + b"".join(chunks)
 
 
+def exr_tiled(width, height, planes, attributes, tile=(2, 2), level_mode=0, tile_size_field=None):
+    """A tiled, uncompressed, one-level EXR: tiles in row-major order, each chunk int32 dx, dy, lx, ly,
+    size, then per line of the tile each channel's values. `tile_size_field` lies about the tile size."""
+    names = sorted(planes)
+    tx, ty = tile
+    desc = struct.pack("<II", *(tile_size_field or tile)) + bytes([level_mode])
+    head = [
+        exr_attr("channels", "chlist", chlist(names)),
+        exr_attr("compression", "compression", bytes([NO_COMPRESSION])),
+        exr_attr("dataWindow", "box2i", box2i(0, 0, width - 1, height - 1)),
+        exr_attr("displayWindow", "box2i", box2i(0, 0, width - 1, height - 1)),
+        exr_attr("lineOrder", "lineOrder", b"\0"),
+        exr_attr("pixelAspectRatio", "float", f32(1.0)),
+        exr_attr("screenWindowCenter", "v2f", f32(0, 0)),
+        exr_attr("screenWindowWidth", "float", f32(1.0)),
+        exr_attr("tiles", "tiledesc", desc),
+    ] + [exr_attr(n, t, v) for n, t, v in attributes]
+    header = struct.pack("<ii", 20000630, 2 | 0x200) + b"".join(head) + b"\0"
+    chunks = []
+    for dy in range((height + ty - 1) // ty):
+        for dx in range((width + tx - 1) // tx):
+            data = b""
+            for y in range(dy * ty, min(height, dy * ty + ty)):
+                for n in names:
+                    data += f32(*planes[n][y * width + dx * tx:y * width + min(width, dx * tx + tx)])
+            chunks.append(struct.pack("<5i", dx, dy, 0, 0, len(data)) + data)
+    offset = len(header) + 8 * len(chunks)
+    table = b""
+    for c in chunks:
+        table += struct.pack("<Q", offset)
+        offset += len(c)
+    return header + table + b"".join(chunks)
+
+
 def v3i(*v):
     return struct.pack("<3i", *v)
 
@@ -328,6 +362,12 @@ def gltf_cases(c):
         # 40 levels, each node the child of the level above twice: 2^40 paths to the bottom.
         j["nodes"] = [{"children": [i + 1, i + 1]} for i in range(40)] + [{"mesh": 0}]
     add("node-dag-explosion.gltf", mutate(dag), "node visits")
+    # Extension members are generic JSON values to tinygltf; an index of 1e300 must not be converted to int.
+    def instancing(j):
+        j["extensionsUsed"] = ["EXT_mesh_gpu_instancing"]
+        j["nodes"][0]["extensions"] = {"EXT_mesh_gpu_instancing": {"attributes": {"TRANSLATION": 1e300}}}
+    add("instancing-accessor-1e300.gltf", mutate(instancing),
+        "node 0 EXT_mesh_gpu_instancing TRANSLATION: not an accessor index")
     add("node-child-missing.gltf", mutate(lambda j: j["nodes"][0].update(children=[5])), "node")
     add("node-mesh-missing.gltf", mutate(lambda j: j["nodes"][0].update(mesh=3)), "mesh")
     add("scene-missing.gltf", mutate(lambda j: j.update(scene=4)), "scene")
@@ -528,8 +568,20 @@ def grid_cases(c):
     short = grid_exr(attrs=attrs(replace={"aobake:resolution": ("aobake:resolution", "v3i", struct.pack("<2i", 2, 2))}))
     add("attribute-size-wrong.grid.exr", short, "header attribute aobake:resolution (v3i): size 8, expected 12")
     preview = struct.pack("<II", 1000, 1000) + bytes(16)
+    # A channel list whose size says more than its channels take: OpenEXR reads the list to its NUL and
+    # then parses the rest of the declared value as another attribute, here one claiming 2 GiB.
+    key = b"channels\0chlist\0"
+    at = good.index(key) + len(key)
+    n = struct.unpack("<i", good[at:at + 4])[0]
+    fake = b"x\0zz\0" + struct.pack("<i", 0x7FFFFFF0)
+    add("chlist-size-lie.grid.exr", good[:at] + struct.pack("<i", n + len(fake)) + good[at + 4:at + 4 + n] + fake +
+        good[at + 4 + n:], "header attribute channels (chlist): the channel list ends 9 bytes before the attribute's size")
     add("preview-size-lie.grid.exr", grid_exr(attrs=attrs() + [("preview", "preview", preview)]),
         "header attribute preview (preview): 1000 x 1000 does not match its size")
+    tiled = lambda **kw: exr_tiled(GRID_RES[0] * GRID_RES[2], GRID_RES[1], grid_planes(), grid_attributes(), **kw)
+    add("tiled-tile-size-2e30.grid.exr", tiled(tile_size_field=(2 ** 30, 2 ** 30)), "Integer multiplication overflow")
+    add("tiled-tile-size-4096.grid.exr", tiled(tile_size_field=(4096, 4096)), "implausible tile size 4096x4096")
+    add("tiled-truncated.grid.exr", tiled()[:-40], "cannot read EXR")
     add("data-window-16384.grid.exr", grid_exr(data_window=(0, 0, 16383, 16383)),
         "implausible data window 16384x16384 with 4 channels for a file of")
     add("data-window-65536.grid.exr", grid_exr(data_window=(0, 0, 65535, 65535)),
@@ -658,6 +710,10 @@ def seed_corpora(c):
     j["meshes"][0]["primitives"][0]["material"] = 0
     j["textures"] = [{}]
     s("gltf", "quad-quantized.gltf", dumps(j))
+    # A texCoord of 1e300 in KHR_texture_transform: not an index, so the transform applies to no UV set
+    # (it once went through Value::GetNumberAsInt, undefined behaviour that UBSan reports).
+    j["materials"][0]["occlusionTexture"]["extensions"]["KHR_texture_transform"]["texCoord"] = 1e300
+    s("gltf", "texcoord-1e300.gltf", dumps(j))
 
     s("layout", "level.json", dumps(layout([{"name": "q0", "block": "quad"},
                                             {"name": "q1", "block": "quad", "translation": [2, 0, 0],
@@ -672,6 +728,22 @@ def seed_corpora(c):
     s("grid", "quad.grid.exr", grid_exr())
     s("grid", "quad-zip.grid.exr", grid_exr(compression=ZIP_COMPRESSION))
     s("grid", "quad-no-direction.grid.exr", grid_exr(planes=grid_planes(direction=False)))
+    s("grid", "quad-tiled.grid.exr", exr_tiled(GRID_RES[0] * GRID_RES[2], GRID_RES[1], grid_planes(), grid_attributes()))
+
+
+# Inputs the fuzzers found (tests/malformed/crashes/, committed as found, not generated): what each
+# must give. tests/test_malformed.cpp also has a regression test per file, named after what it pins.
+CRASHES = [
+    ("crashes/gltf-json-number-overflow.gltf", BAKE, "invalid JSON: [json.exception.out_of_range.406] number overflow"),
+]
+
+
+def crash_cases(c):
+    for rel, command, message in CRASHES:
+        c.add(rel, None, command, message)
+
+
+GENERATED = ("gltf", "glb", "layout", "grid", "valid", "expected.json", "outside.bin")
 
 
 def generate(out):
@@ -681,6 +753,7 @@ def generate(out):
     glb_cases(c)
     layout_cases(c)
     grid_cases(c)
+    crash_cases(c)
     seed_corpora(c)
     doc = ("Generated by scripts/gen_malformed.py; do not edit by hand. Per case: the command that reads "
            "the file ({FILE}: the file, {OUT}: a fresh output folder, {GRID_LAYOUT}: a layout whose one baked "
@@ -695,8 +768,13 @@ def main():
     ap.add_argument("--check", action="store_true", help="compare a fresh generation with the committed files")
     args = ap.parse_args()
     if not args.check:
-        for d in (MALFORMED, CORPUS):
-            shutil.rmtree(os.path.join(REPO, d), ignore_errors=True)
+        shutil.rmtree(os.path.join(REPO, CORPUS), ignore_errors=True)
+        for g in GENERATED:  # not crashes/: those are the fuzzers' findings
+            p = os.path.join(REPO, MALFORMED, g)
+            if os.path.isdir(p):
+                shutil.rmtree(p)
+            elif os.path.exists(p):
+                os.remove(p)
         c = generate(REPO)
         kinds = {}
         for case in c.cases:
@@ -717,6 +795,8 @@ def main():
             for root, _, files in os.walk(os.path.join(REPO, d)):
                 for f in files:
                     rel = os.path.relpath(os.path.join(root, f), REPO)
+                    if rel.startswith(os.path.join(MALFORMED, "crashes")):
+                        continue
                     if not os.path.exists(os.path.join(tmp, rel)):
                         bad.append(rel + " (not generated)")
         for b in bad:

@@ -30,6 +30,7 @@ aobake_test(test_interrupt)
 aobake_test(test_level_gltf)
 aobake_test(test_unwrap)
 aobake_test(test_preview)
+aobake_test(test_malformed)
 
 # Benchmarks: print figures, not run by ctest.
 if(AOBAKE_BENCHMARKS)
