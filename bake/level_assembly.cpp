@@ -89,9 +89,9 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
     fs::path report = layout.blocks.at(layout.blockNames[b]);
     std::error_code ec;
     if (!fs::is_regular_file(report, ec)) throw InputError(who + ": " + pathString(report) + " not found (bake the block first)");
-    need += bakedBlockBytes(readJsonFile(report));
-    checkMemory(need, lname + ": reading the layout's blocks");
     try {
+      need += bakedBlockBytes(readJsonFile(report));
+      checkMemory(need, lname + ": reading the layout's blocks");
       blocks[b] = readBakedBlock(report, true, "");
     } catch (const InputError& e) {
       throw InputError(who + ": " + e.what());

@@ -1,5 +1,6 @@
 #include "formats/baked_block.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "bake/errors.h"
@@ -13,14 +14,20 @@ namespace fs = std::filesystem;
 namespace aobake {
 
 size_t bakedBlockBytes(const nlohmann::json& rep) {
-  size_t res = rep.contains("texels") ? rep["texels"].value("resolution", 0) : 0;
-  size_t texels = res * res;
-  size_t grid = 0;
-  if (rep.contains("grid") && rep["grid"].contains("resolution")) {
-    const auto& r = rep["grid"]["resolution"];
-    grid = size_t(r[0].get<int>()) * r[1].get<int>() * r[2].get<int>() * (4 + 12) * 3;
+  // A malformed report is refused later by readBakedBlock with a message; here it just estimates nothing.
+  try {
+    size_t res = rep.contains("texels") ? size_t(std::max(0, rep["texels"].value("resolution", 0))) : 0;
+    size_t texels = res * res;
+    size_t grid = 0;
+    if (rep.contains("grid") && rep["grid"].contains("resolution")) {
+      const auto& r = rep["grid"]["resolution"];
+      grid = size_t(std::max(0, r.at(0).get<int>())) * size_t(std::max(0, r.at(1).get<int>())) *
+             size_t(std::max(0, r.at(2).get<int>())) * (4 + 12) * 3;
+    }
+    return texels * (4 + 12 + 12 + 2) * 2 + grid;  // the arrays and the EXR planes they are read from
+  } catch (const nlohmann::json::exception&) {
+    return 0;
   }
-  return texels * (4 + 12 + 12 + 2) * 2 + grid;  // the arrays and the EXR planes they are read from
 }
 
 BakedBlock readBakedBlock(const fs::path& report, bool needGrid, const std::string& what) {

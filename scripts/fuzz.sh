@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Fuzzes aobake's readers: builds the libFuzzer targets (tests/fuzz/) into build-fuzz/ with clang-14,
+# Fuzzes aobake's readers: builds the libFuzzer targets (tests/fuzz/) into build-asan/ with clang-14,
 # AddressSanitizer and UndefinedBehaviorSanitizer, then runs fuzz_gltf, fuzz_layout and fuzz_grid for
 # SECONDS each (default 60), one after the other. Exits 1 when any target finds a crash, a sanitizer
 # report, an escaping exception, a timeout (> 10 s per input) or an allocation beyond 2 GiB; the file
@@ -9,9 +9,9 @@
 # Run after scripts/setup.sh (or scripts/test.sh), which installs the libraries aobake builds against;
 # this script adds clang-14 and libFuzzer (libclang-rt-14-dev) when they are missing.
 #
-# Each target starts from a copy of its seeds (tests/fuzz/corpus/KIND, in build-fuzz/corpus/KIND, which
+# Each target starts from a copy of its seeds (tests/fuzz/corpus/KIND, in build-asan/corpus/KIND, which
 # later runs keep growing) and reads tests/malformed/ as further seeds; the committed files are never
-# written. Full logs: build-fuzz/logs/TARGET.log; findings: build-fuzz/artifacts/TARGET/.
+# written. Full logs: build-asan/logs/TARGET.log; findings: build-asan/artifacts/TARGET/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -35,9 +35,10 @@ if ((${#missing[@]})); then
 fi
 
 start=$(date +%s)
-CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DAOBAKE_FUZZ=ON -DAOBAKE_SANITIZE=ON -DAOBAKE_TESTS=OFF -DAOBAKE_BENCHMARKS=OFF >/dev/null
-cmake --build build-fuzz -j"${FUZZ_JOBS:-$(nproc)}" --target fuzz_gltf fuzz_layout fuzz_grid
+# The same folder and configuration as scripts/sanitize.sh, so that the libraries built there are reused.
+CC=clang-14 CXX=clang++-14 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DAOBAKE_SANITIZE=ON -DAOBAKE_FUZZ=ON -DAOBAKE_BENCHMARKS=OFF >/dev/null
+cmake --build build-asan -j"${FUZZ_JOBS:-$(nproc)}" --target fuzz_gltf fuzz_layout fuzz_grid
 echo "fuzz: built in $(($(date +%s) - start)) s; running each target for $SECS s"
 
 declare -A SEEDS=(
@@ -45,18 +46,18 @@ declare -A SEEDS=(
   [layout]="tests/malformed/layout"
   [grid]="tests/malformed/grid"
 )
-mkdir -p build-fuzz/logs
+mkdir -p build-asan/logs
 failed=0
 for kind in gltf layout grid; do
   target="fuzz_$kind"
-  corpus="build-fuzz/corpus/$kind"
-  artifacts="build-fuzz/artifacts/$target"
-  log="build-fuzz/logs/$target.log"
+  corpus="build-asan/corpus/$kind"
+  artifacts="build-asan/artifacts/$target"
+  log="build-asan/logs/$target.log"
   mkdir -p "$corpus" "$artifacts"
   cp -n tests/fuzz/corpus/"$kind"/* "$corpus"/
   set +e
   # shellcheck disable=SC2086  # SEEDS holds several folders
-  "build-fuzz/tests/fuzz/$target" -max_total_time="$SECS" -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
+  "build-asan/tests/fuzz/$target" -max_total_time="$SECS" -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
     -artifact_prefix="$artifacts/" "$corpus" ${SEEDS[$kind]} >"$log" 2>&1
   rc=$?
   set -e
@@ -70,7 +71,7 @@ for kind in gltf layout grid; do
     grep -v -E '^#[0-9]+|^\s*NEW_FUNC|^"' "$log" | tail -n 60
     crash=$(sed -n 's/.*Test unit written to \(.*\)$/\1/p' "$log" | tail -n 1)
     echo "crash file: ${crash:-(none written; see $log)}"
-    [[ -n "$crash" ]] && echo "reproduce: build-fuzz/tests/fuzz/$target $crash"
+    [[ -n "$crash" ]] && echo "reproduce: build-asan/tests/fuzz/$target $crash"
   fi
 done
 echo "fuzz: done in $(($(date +%s) - start)) s"

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Builds aobake with AddressSanitizer and UndefinedBehaviorSanitizer (clang-14) in build-asan/ and runs the
+# unit tests there (the tests that exercise the library in-process; the command-line end-to-end tests run
+# in the Release build of scripts/test.sh). The same folder holds the libFuzzer targets (scripts/fuzz.sh).
+# Installs clang-14 and libclang-rt-14-dev when they are missing. Run after scripts/setup.sh.
+# Usage: scripts/sanitize.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+missing=()
+for p in clang-14 libclang-rt-14-dev; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "sanitize: installing ${missing[*]}"
+  SUDO=""
+  [[ $(id -u) -eq 0 ]] || SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+CC=clang-14 CXX=clang++-14 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DAOBAKE_SANITIZE=ON -DAOBAKE_FUZZ=ON -DAOBAKE_BENCHMARKS=OFF >/dev/null
+UNIT=(test_tclip test_texel_raster test_map_bake test_gltf_reader test_grid test_assembly test_reference
+      test_stiff_cases test_samples test_unwrap test_level_gltf test_malformed)
+cmake --build build-asan -j"$(nproc)" --target aobake "${UNIT[@]}"
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+# The test executables, two at a time; a failing one prints its log.
+start=$SECONDS
+printf '%s\n' "${UNIT[@]}" | xargs -P "$(nproc)" -I{} bash -c \
+  'if build-asan/tests/{} --gtest_brief=1 > build-asan/{}.log 2>&1; then echo "sanitize: {} passed"; else
+     echo "sanitize: {} FAILED"; cat build-asan/{}.log; exit 1; fi'
+echo "sanitize: ${#UNIT[@]} test programs passed under ASan + UBSan in $((SECONDS - start)) s"
