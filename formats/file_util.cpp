@@ -53,6 +53,18 @@ std::string pathString(const fs::path& p) {
   return std::string(u8.begin(), u8.end());
 }
 
+bool isInsideFolder(const fs::path& dir, const fs::path& p) {
+  std::error_code ec;
+  const fs::path a = fs::weakly_canonical(dir, ec);
+  const fs::path b = fs::weakly_canonical(p, ec);
+  auto ai = a.begin(), bi = b.begin();
+  for (; ai != a.end(); ++ai, ++bi) {
+    if (ai->empty()) continue;  // a trailing separator
+    if (bi == b.end() || *ai != *bi) return false;
+  }
+  return true;
+}
+
 std::string hashBytes(const void* data, size_t size) { return hex128(XXH3_128bits(data, size)); }
 
 std::string hashFiles(const std::vector<fs::path>& files) {

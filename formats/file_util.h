@@ -14,6 +14,10 @@ namespace aobake {
 std::vector<uint8_t> readFileBytes(const std::filesystem::path& p);
 std::string pathString(const std::filesystem::path& p);  // UTF-8
 
+// Whether `p` names `dir` or something below it, after resolving "." , ".." and symbolic links of the
+// parts that exist (how glTF readers and writers keep URIs inside the input folder).
+bool isInsideFolder(const std::filesystem::path& dir, const std::filesystem::path& p);
+
 // 128-bit XXH3 of the concatenated files' bytes, as 32 hex digits.
 std::string hashFiles(const std::vector<std::filesystem::path>& files);
 std::string hashBytes(const void* data, size_t size);

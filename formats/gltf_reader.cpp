@@ -56,20 +56,10 @@ struct FsContext {
   std::string refused;
 };
 
-bool insideDir(const fs::path& dir, const fs::path& p) {
-  std::error_code ec;
-  fs::path a = fs::weakly_canonical(dir, ec);
-  fs::path b = fs::weakly_canonical(p, ec);
-  auto ai = a.begin(), bi = b.begin();
-  for (; ai != a.end(); ++ai, ++bi)
-    if (bi == b.end() || *ai != *bi) return false;
-  return true;
-}
-
 bool fsFileExists(const std::string& path, void* user) {
   auto* ctx = static_cast<FsContext*>(user);
   fs::path p = fs::u8path(path);
-  if (!ctx->allowExternal && !insideDir(ctx->baseDir, p)) {
+  if (!ctx->allowExternal && !isInsideFolder(ctx->baseDir, p)) {
     ctx->refused = path;
     return false;
   }
@@ -82,7 +72,7 @@ std::string fsExpand(const std::string& path, void*) { return path; }
 bool fsRead(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
   auto* ctx = static_cast<FsContext*>(user);
   fs::path p = fs::u8path(path);
-  if (!ctx->allowExternal && !insideDir(ctx->baseDir, p)) {
+  if (!ctx->allowExternal && !isInsideFolder(ctx->baseDir, p)) {
     if (err) *err = "refused: outside the asset's folder (use --allow-external)";
     return false;
   }

@@ -98,16 +98,6 @@ std::vector<uint8_t> base64Decode(const std::string& s, bool& ok) {
   return out;
 }
 
-bool insideDir(const fs::path& dir, const fs::path& p) {
-  std::error_code ec;
-  fs::path a = fs::weakly_canonical(dir, ec);
-  fs::path b = fs::weakly_canonical(p, ec);
-  auto ai = a.begin(), bi = b.begin();
-  for (; ai != a.end(); ++ai, ++bi)
-    if (bi == b.end() || *ai != *bi) return false;
-  return true;
-}
-
 size_t alignUp(size_t v, size_t a) { return (v + a - 1) / a * a; }
 
 }  // namespace
@@ -316,7 +306,7 @@ GltfUvWriter::GltfUvWriter(const fs::path& in, bool allowExternal) : impl_(std::
             if (!ok) I.fail("buffer " + std::to_string(b) + ": the data URI is not base64");
           } else {
             fs::path p = dir / fs::u8path(percentDecode(uri));
-            if (!allowExternal && !insideDir(dir, p))
+            if (!allowExternal && !isInsideFolder(dir, p))
               I.fail("buffer " + std::to_string(b) + ": " + uri + " is outside the asset's folder (use --allow-external)");
             try {
               data = readFileBytes(p);

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates docs/evaluation.md and its plots (error against run time of every method, measured in this
 # run). Installs what is missing (python3-matplotlib for the plots), builds, runs scripts/evaluate.py.
-# About 10 minutes on 2 cores. Usage: scripts/evaluate.sh [--quick]
+# About 3.5 minutes on 2 cores. Usage: scripts/evaluate.sh [--quick]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
