@@ -130,6 +130,11 @@ class Reader {
   void visitNode(int node, const glm::dmat4& parent, int depth);
   void addMeshInstance(int node, int mesh, const glm::dmat4& world);
   void addPrimitive(int node, int mesh, int prim, const glm::dmat4& world);
+  void applyMorphTargets(int node, int mesh, int prim, std::vector<double>& pos, std::vector<double>& nrm) const;
+  bool isSkinned(int node, const tinygltf::Primitive& p) const;
+  double skinVertices(int node, int mesh, int prim, const glm::dmat4& world, std::vector<double>& pos,
+                      std::vector<double>& nrm);
+  glm::dmat4 globalTransform(int node) const;
   glm::dmat3 uvTransform(const tinygltf::Primitive& p, int mesh, int prim) const;
   void checkGlbContainer() const;
   void checkRequiredExtensions() const;
@@ -143,6 +148,8 @@ class Reader {
   bool missingUv_ = false;
   size_t nodeVisits_ = 0;
   size_t trianglesSeen_ = 0;  // including degenerate ones: what the triangle limit counts
+  std::vector<int> parent_;   // each node's parent (-1 for roots): joints' global transforms
+  std::vector<std::vector<glm::dmat4>> jointMatrices_;  // per skin, computed on first use
 };
 
 int componentSize(int type) {
@@ -163,6 +170,7 @@ int typeComponents(int type) {
     case TINYGLTF_TYPE_VEC2: return 2;
     case TINYGLTF_TYPE_VEC3: return 3;
     case TINYGLTF_TYPE_VEC4: return 4;
+    case TINYGLTF_TYPE_MAT4: return 16;  // inverse bind matrices; a MAT4's columns never need padding
     default: return 0;
   }
 }
@@ -336,6 +344,13 @@ int valueIndex(const tinygltf::Value& v) {
   return -1;
 }
 
+// A number for a message; never converted to an integer type (a file's 1e300 would be undefined behaviour).
+std::string formatNumber(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
 bool finiteMat(const glm::dmat4& m) {
   for (int c = 0; c < 4; ++c)
     for (int r = 0; r < 4; ++r)
@@ -494,9 +509,142 @@ std::vector<glm::dvec3> computeNormals(const std::vector<glm::dvec3>& pos, const
   return n;
 }
 
-void Reader::addPrimitive(int node, int mesh, int prim, const glm::dmat4& world) {
+// Morph targets at the weights a viewer shows without animation (glTF 2.0 section 3.7.2.2): the node's
+// weights, else the mesh's, else zero. POSITION and NORMAL displacements are added (normals are
+// normalized later); TANGENT and TEXCOORD targets do not matter to AO.
+void Reader::applyMorphTargets(int node, int mesh, int prim, std::vector<double>& pos, std::vector<double>& nrm) const {
+  const auto& p = model_.meshes[mesh].primitives[prim];
+  if (p.targets.empty()) return;
+  const auto& nodeWeights = model_.nodes[node].weights;
+  const auto& w = nodeWeights.empty() ? model_.meshes[mesh].weights : nodeWeights;
+  const std::string ctx = where(mesh, prim);
+  for (size_t t = 0; t < p.targets.size(); ++t) {
+    const double wt = t < w.size() ? w[t] : 0.0;
+    if (wt == 0.0) continue;
+    const std::string tctx = ctx + ": morph target " + std::to_string(t);
+    if (!std::isfinite(wt)) fail(tctx + ": weight is not finite");
+    for (auto [key, values] : {std::pair<const char*, std::vector<double>*>{"POSITION", &pos}, {"NORMAL", &nrm}}) {
+      auto it = p.targets[t].find(key);
+      if (it == p.targets[t].end() || values->empty()) continue;
+      const std::vector<double> d = readAccessor(it->second, 3, tctx + " " + key);
+      if (d.size() != values->size())
+        fail(tctx + " " + key + " has " + std::to_string(d.size() / 3) + " elements, POSITION has " +
+             std::to_string(pos.size() / 3));
+      for (size_t i = 0; i < d.size(); ++i) (*values)[i] += wt * d[i];
+    }
+  }
+  for (size_t i = 0; i < pos.size(); ++i)
+    if (!std::isfinite(pos[i])) fail(ctx + ": POSITION of vertex " + std::to_string(i / 3) + " is not finite after morphing");
+}
+
+// The product of local transforms from the root down to `node` (through parent_, whatever the scene).
+glm::dmat4 Reader::globalTransform(int node) const {
+  glm::dmat4 m(1.0);
+  int depth = 0;
+  for (int n = node; n >= 0; n = parent_[n]) {
+    if (++depth > 256) fail(name_ + ": node " + std::to_string(node) + ": node hierarchy deeper than 256 (a cycle?)");
+    m = localTransform(model_.nodes[n]) * m;
+  }
+  return m;
+}
+
+bool Reader::isSkinned(int node, const tinygltf::Primitive& p) const {
+  const int skin = model_.nodes[node].skin;
+  if (skin < 0) return false;
+  if (skin >= int(model_.skins.size()))
+    fail(name_ + ": node " + std::to_string(node) + " names skin " + std::to_string(skin) + ", which does not exist");
+  return p.attributes.count("JOINTS_0") && p.attributes.count("WEIGHTS_0");
+}
+
+// Skinning in the rest pose (glTF 2.0 section 3.7.3): the vertices of a skinned mesh are placed by the
+// blend, by WEIGHTS_n, of its joints' global transforms times their inverse bind matrices, and the
+// transform of the node that holds the mesh is ignored. Transforms positions and normals in place (a
+// vertex of zero total weight takes `world`); returns the sum of the blended matrices' determinants,
+// negative where the skin mirrors the mesh.
+double Reader::skinVertices(int node, int mesh, int prim, const glm::dmat4& world, std::vector<double>& pos,
+                            std::vector<double>& nrm) {
+  const int si = model_.nodes[node].skin;
+  const auto& skin = model_.skins[si];
+  const auto& p = model_.meshes[mesh].primitives[prim];
+  const std::string sctx = name_ + ": skin " + std::to_string(si);
+  if (jointMatrices_.size() != model_.skins.size()) jointMatrices_.resize(model_.skins.size());
+  std::vector<glm::dmat4>& J = jointMatrices_[si];
+  if (J.empty() && !skin.joints.empty()) {
+    std::vector<double> ibm;
+    if (skin.inverseBindMatrices >= 0) {
+      ibm = readAccessor(skin.inverseBindMatrices, 16, sctx + " inverseBindMatrices");
+      if (ibm.size() < 16 * skin.joints.size())
+        fail(sctx + ": inverseBindMatrices has " + std::to_string(ibm.size() / 16) + " matrices for " +
+             std::to_string(skin.joints.size()) + " joints");
+    }
+    J.resize(skin.joints.size());
+    for (size_t j = 0; j < J.size(); ++j) {
+      const int joint = skin.joints[j];
+      if (joint < 0 || joint >= int(model_.nodes.size()))
+        fail(sctx + ": joint " + std::to_string(j) + " names node " + std::to_string(joint) + ", which does not exist");
+      glm::dmat4 bind(1.0);
+      for (int c = 0; !ibm.empty() && c < 16; ++c) bind[c / 4][c % 4] = ibm[16 * j + c];  // column-major
+      J[j] = globalTransform(joint) * bind;
+      if (!finiteMat(J[j])) fail(sctx + ": joint " + std::to_string(j) + ": transform is not finite");
+    }
+  }
+  const std::string ctx = where(mesh, prim);
+  const size_t nv = pos.size() / 3;
+  std::vector<glm::dmat4> blend(nv, glm::dmat4(0.0));
+  std::vector<double> total(nv, 0.0);
+  for (int set = 0;; ++set) {
+    const std::string jk = "JOINTS_" + std::to_string(set), wk = "WEIGHTS_" + std::to_string(set);
+    auto jIt = p.attributes.find(jk), wIt = p.attributes.find(wk);
+    if (jIt == p.attributes.end() || wIt == p.attributes.end()) break;
+    const std::vector<double> jv = readAccessor(jIt->second, 4, ctx + ": " + jk);
+    const std::vector<double> wv = readAccessor(wIt->second, 4, ctx + ": " + wk);
+    if (jv.size() != pos.size() / 3 * 4 || wv.size() != jv.size())
+      fail(ctx + ": " + jk + " and " + wk + " have " + std::to_string(jv.size() / 4) + " and " +
+           std::to_string(wv.size() / 4) + " elements, POSITION has " + std::to_string(nv));
+    for (size_t i = 0; i < jv.size(); ++i) {
+      const double w = wv[i];
+      if (w == 0.0) continue;
+      if (!std::isfinite(w) || w < 0)
+        fail(ctx + ": " + wk + " of vertex " + std::to_string(i / 4) + " is negative or not finite");
+      const double j = jv[i];
+      if (!(j >= 0 && j < double(J.size())))
+        fail(ctx + ": " + jk + " of vertex " + std::to_string(i / 4) + " names joint " + formatNumber(j) +
+             " (the skin has " + std::to_string(J.size()) + ")");
+      blend[i / 4] += w * J[size_t(j)];
+      total[i / 4] += w;
+    }
+  }
+  size_t unweighted = 0;
+  double detSum = 0;
+  for (size_t i = 0; i < nv; ++i) {
+    // Weights should sum to 1; exporters round them, so the blend is normalized.
+    glm::dmat4 m = total[i] > 0 ? blend[i] / total[i] : world;
+    if (!(total[i] > 0)) ++unweighted;
+    const glm::dvec4 q = m * glm::dvec4(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2], 1.0);
+    pos[3 * i] = q.x, pos[3 * i + 1] = q.y, pos[3 * i + 2] = q.z;
+    const glm::dmat3 lin(m);
+    detSum += glm::determinant(lin);
+    if (!nrm.empty()) {
+      // The inverse transpose up to a positive factor: the cofactor matrix times the determinant's sign,
+      // finite even where the blend is singular (a zero normal there is recomputed from the geometry).
+      const double det = glm::determinant(lin);
+      const glm::dmat3 cof(glm::cross(lin[1], lin[2]), glm::cross(lin[2], lin[0]), glm::cross(lin[0], lin[1]));
+      const glm::dvec3 n = double((det > 0) - (det < 0)) * cof * glm::dvec3(nrm[3 * i], nrm[3 * i + 1], nrm[3 * i + 2]);
+      nrm[3 * i] = n.x, nrm[3 * i + 1] = n.y, nrm[3 * i + 2] = n.z;
+    }
+  }
+  if (unweighted)
+    out_.warnings.push_back(ctx + ": " + std::to_string(unweighted) + " skinned vertices have no joint weight; "
+                            "placed by their node's transform");
+  return detSum;
+}
+
+void Reader::addPrimitive(int node, int mesh, int prim, const glm::dmat4& nodeWorld) {
   const auto& p = model_.meshes[mesh].primitives[prim];
   const std::string ctx = where(mesh, prim);
+  // A skinned mesh is placed by its joints, not by its node.
+  const bool skinned = isSkinned(node, p);
+  const glm::dmat4 world = skinned ? glm::dmat4(1.0) : nodeWorld;
   for (const auto& [ext, _] : p.extensions)
     if (kCompression.count(ext))
       fail(ctx + ": uses " + ext + ", which aobake does not decode; re-export the block without mesh "
@@ -535,6 +683,8 @@ void Reader::addPrimitive(int node, int mesh, int prim, const glm::dmat4& world)
     if (nrm.size() != pos.size()) fail(ctx + ": NORMAL has " + std::to_string(nrm.size() / 3) +
                                        " elements, POSITION has " + std::to_string(nv));
   }
+  applyMorphTargets(node, mesh, prim, pos, nrm);
+  const double skinDet = skinned ? skinVertices(node, mesh, prim, nodeWorld, pos, nrm) : 1.0;
 
   std::vector<double> uv;
   if (opt_.uvSet >= 0) {
@@ -598,7 +748,7 @@ void Reader::addPrimitive(int node, int mesh, int prim, const glm::dmat4& world)
   }
   // A negative determinant mirrors the primitive; glTF then defines front faces as clockwise, so the
   // winding is flipped to keep block space counter-clockwise.
-  if (det < 0)
+  if (det < 0 || skinDet < 0)
     for (size_t f = 0; f * 3 + 2 < tris.size(); ++f) std::swap(tris[3 * f + 1], tris[3 * f + 2]);
 
   std::vector<glm::dvec3> wn(nv);
@@ -803,6 +953,10 @@ void Reader::run() {
       if (!isChild[i]) roots.push_back(i);
     if (!roots.empty()) out_.warnings.push_back(name_ + ": no scene; using all root nodes");
   }
+  parent_.assign(model_.nodes.size(), -1);
+  for (int i = 0; i < int(model_.nodes.size()); ++i)
+    for (int c : model_.nodes[i].children)
+      if (c >= 0 && c < int(parent_.size()) && c != i && parent_[c] < 0) parent_[c] = i;
   for (int r : roots) visitNode(r, glm::dmat4(1.0), 0);
   if (out_.mesh.triangles.empty()) fail(name_ + ": the default scene has no triangles");
   // A block is UV-mapped everywhere or not at all: without requireUv, one primitive lacking the set

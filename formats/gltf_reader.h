@@ -3,8 +3,10 @@
 // TRIANGLES/TRIANGLE_STRIP/TRIANGLE_FAN (POINTS and LINES are skipped with a warning), indexed and
 // non-indexed primitives, interleaved buffer views, sparse accessors, normalized integer attributes
 // (KHR_mesh_quantization), KHR_texture_transform on the baked UV set, data URIs and percent-encoded or
-// Unicode file names. Missing normals are computed with OpenMesh (angle-weighted, keeping the file's
-// vertex splits). Every error names the file, mesh and primitive and is thrown as InputError.
+// Unicode file names. Morph targets are applied at their default weights and skinned meshes are placed
+// in their rest pose (the joints' transforms), as a viewer shows the file without animation. Missing
+// normals are computed with OpenMesh (angle-weighted, keeping the file's vertex splits). Every error names
+// the file, mesh and primitive and is thrown as InputError.
 #pragma once
 
 #include <cstdint>

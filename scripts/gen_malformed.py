@@ -715,6 +715,40 @@ def seed_corpora(c):
     j["materials"][0]["occlusionTexture"]["extensions"]["KHR_texture_transform"]["texCoord"] = 1e300
     s("gltf", "texcoord-1e300.gltf", dumps(j))
 
+    # Morph targets at the node's default weights, and a skinned quad in its rest pose (two joints, inverse
+    # bind matrices, unsigned-byte JOINTS_0, weights that sum to 0.5), each after the quad's 140 bytes.
+    j = quad_gltf()
+    extra = f32(*([0, 2, 0] * 4)) + f32(1, 0, 0, *([0] * 9))
+    b = quad_bin() + extra
+    j["buffers"][0] = {"byteLength": len(b), "uri": data_uri(b)}
+    j["bufferViews"] += [{"buffer": 0, "byteOffset": 140, "byteLength": 48},
+                         {"buffer": 0, "byteOffset": 188, "byteLength": 48}]
+    j["accessors"] += [{"bufferView": 4, "componentType": 5126, "count": 4, "type": "VEC3"},
+                       {"bufferView": 5, "componentType": 5126, "count": 4, "type": "VEC3"}]
+    j["meshes"][0]["primitives"][0]["targets"] = [{"POSITION": 4}, {"POSITION": 5, "NORMAL": 5}]
+    j["meshes"][0]["weights"] = [0.5, 0]
+    j["nodes"][0]["weights"] = [0.25, 1]
+    s("gltf", "quad-morph.gltf", dumps(j))
+    j = quad_gltf()
+    ibm = f32(1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -4, 0, 1)
+    weights = f32(1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 0.25, 0.25, 0, 0)
+    joints = bytes([0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0])
+    b = quad_bin() + ibm + weights + joints
+    j["buffers"][0] = {"byteLength": len(b), "uri": data_uri(b)}
+    j["bufferViews"] += [{"buffer": 0, "byteOffset": 140, "byteLength": 128},
+                         {"buffer": 0, "byteOffset": 268, "byteLength": 64},
+                         {"buffer": 0, "byteOffset": 332, "byteLength": 16}]
+    j["accessors"] += [{"bufferView": 4, "componentType": 5126, "count": 2, "type": "MAT4"},
+                       {"bufferView": 5, "componentType": 5126, "count": 4, "type": "VEC4"},
+                       {"bufferView": 6, "componentType": 5121, "count": 4, "type": "VEC4"}]
+    j["meshes"][0]["primitives"][0]["attributes"].update({"WEIGHTS_0": 5, "JOINTS_0": 6})
+    j["nodes"] = [{"mesh": 0, "skin": 0, "translation": [100, 0, 0]},
+                  {"name": "root", "translation": [0, 3, 0], "scale": [-1, 1, 1], "children": [2]},
+                  {"name": "tip", "translation": [0, 1, 0]}]
+    j["scenes"] = [{"nodes": [0, 1]}]
+    j["skins"] = [{"joints": [1, 2], "inverseBindMatrices": 4}]
+    s("gltf", "quad-skinned.gltf", dumps(j))
+
     s("layout", "level.json", dumps(layout([{"name": "q0", "block": "quad"},
                                             {"name": "q1", "block": "quad", "translation": [2, 0, 0],
                                              "rotation": [0, 0.7071068, 0, 0.7071068], "scale": [1, 2, 1]}])))

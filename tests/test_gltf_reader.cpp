@@ -238,3 +238,107 @@ TEST(GltfReader, ExternalBuffersOutsideTheFolderAreRefused) {
   o.allowExternal = true;
   EXPECT_EQ(loadGltf(d / "sub" / "block.gltf", o).mesh.triangles.size(), 2u);
 }
+
+namespace {
+
+// Appends `bytes` to the fixture as buffer B (a data URI) with one view and one float accessor of
+// `count` elements of `type`; returns the accessor's index.
+int addFloatAccessor(nlohmann::json& j, const std::vector<float>& values, size_t count, const std::string& type) {
+  std::vector<uint8_t> b(values.size() * 4);
+  std::memcpy(b.data(), values.data(), b.size());
+  j["buffers"].push_back({{"byteLength", b.size()}, {"uri", "data:application/octet-stream;base64," + base64(b)}});
+  j["bufferViews"].push_back({{"buffer", j["buffers"].size() - 1}, {"byteLength", b.size()}});
+  j["accessors"].push_back({{"bufferView", j["bufferViews"].size() - 1}, {"componentType", 5126},
+                            {"count", count}, {"type", type}});
+  return int(j["accessors"].size()) - 1;
+}
+
+}  // namespace
+
+// Morph targets are applied at the default weights: the node's, else the mesh's (glTF 2.0 3.7.2.2).
+TEST(GltfReader, MorphTargetsAtTheirDefaultWeights) {
+  fs::path d = scratchDir("gltf-morph");
+  QuadData q;
+  nlohmann::json j = quadGltf(q);
+  // Target 0 lifts every vertex by 2 (and tilts nothing); target 1 moves vertex 0 by +1 in x.
+  const int lift = addFloatAccessor(j, {0, 2, 0, 0, 2, 0, 0, 2, 0, 0, 2, 0}, 4, "VEC3");
+  const int shift = addFloatAccessor(j, {1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}, 4, "VEC3");
+  j["meshes"][0]["primitives"][0]["targets"] = {{{"POSITION", lift}}, {{"POSITION", shift}}};
+  j["meshes"][0]["weights"] = {0.5, 0.0};
+  writeJson(d / "mesh-weights.gltf", j);
+  GltfLoadResult r = load(d / "mesh-weights.gltf", 0);
+  ASSERT_EQ(r.mesh.positions.size(), 4u);
+  for (const auto& p : r.mesh.positions) EXPECT_FLOAT_EQ(p.y, 1.0f);
+  EXPECT_FLOAT_EQ(r.mesh.positions[0].x, 0.0f);
+
+  j["nodes"][0]["weights"] = {0.25, 1.0};  // the node's weights win
+  writeJson(d / "node-weights.gltf", j);
+  r = load(d / "node-weights.gltf", 0);
+  for (const auto& p : r.mesh.positions) EXPECT_FLOAT_EQ(p.y, 0.5f);
+  EXPECT_FLOAT_EQ(r.mesh.positions[0].x, 1.0f);
+  EXPECT_FLOAT_EQ(r.mesh.positions[1].x, 1.0f);  // vertex 1 is at x = 1 already
+
+  // A target whose accessor has another element count than POSITION is an error naming it.
+  j["meshes"][0]["primitives"][0]["targets"][1]["POSITION"] = addFloatAccessor(j, {1, 0, 0}, 1, "VEC3");
+  writeJson(d / "short-target.gltf", j);
+  const std::string e = loadError(d / "short-target.gltf", 0);
+  EXPECT_NE(e.find("short-target.gltf: mesh 0 \"Quad\" primitive 0: morph target 1 POSITION has 1 elements"),
+            std::string::npos) << e;
+}
+
+// A skinned mesh is placed by its joints' global transforms times their inverse bind matrices, blended by
+// its weights; the transform of the node holding the mesh is ignored (glTF 2.0 3.7.3).
+TEST(GltfReader, SkinnedMeshesInTheirRestPose) {
+  fs::path d = scratchDir("gltf-skin");
+  QuadData q;
+  nlohmann::json j = quadGltf(q);
+  j["nodes"][0]["translation"] = {100, 0, 0};  // ignored: the mesh is skinned
+  j["nodes"][0]["skin"] = 0;
+  j["nodes"].push_back({{"name", "root"}, {"translation", {0, 3, 0}}, {"children", {2}}});
+  j["nodes"].push_back({{"name", "tip"}, {"translation", {0, 1, 0}}});  // global (0, 4, 0)
+  j["scenes"][0]["nodes"] = {0, 1};
+  // Inverse bind matrices: joint 0 identity, joint 1 a translation by (0, -4, 0) (column-major).
+  const int ibm = addFloatAccessor(j, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1,
+                                       1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -4, 0, 1}, 2, "MAT4");
+  j["skins"] = {{{"joints", {1, 2}}, {"inverseBindMatrices", ibm}}};
+  // Vertices 0 and 1 follow joint 0 (+3 in y); vertex 2 follows joint 1 (identity: 0); vertex 3 is half
+  // and half (+1.5), its weights given as 0.25 + 0.25 (normalized).
+  const int weights = addFloatAccessor(j, {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 0.25f, 0.25f, 0, 0}, 4, "VEC4");
+  // JOINTS_0 is unsigned bytes.
+  const std::vector<uint8_t> jb = {0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0};
+  j["buffers"].push_back({{"byteLength", jb.size()}, {"uri", "data:application/octet-stream;base64," + base64(jb)}});
+  j["bufferViews"].push_back({{"buffer", j["buffers"].size() - 1}, {"byteLength", jb.size()}});
+  j["accessors"].push_back({{"bufferView", j["bufferViews"].size() - 1}, {"componentType", 5121}, {"count", 4},
+                            {"type", "VEC4"}});
+  const int joints = int(j["accessors"].size()) - 1;
+  auto& attrs = j["meshes"][0]["primitives"][0]["attributes"];
+  attrs["JOINTS_0"] = joints;
+  attrs["WEIGHTS_0"] = weights;
+  writeJson(d / "skinned.gltf", j);
+  GltfLoadResult r = load(d / "skinned.gltf", 0);
+  ASSERT_EQ(r.mesh.positions.size(), 4u);
+  const float expectY[4] = {3.0f, 3.0f, 0.0f, 1.5f};
+  for (size_t i = 0; i < 4; ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_FLOAT_EQ(r.mesh.positions[i].x, q.pos[3 * i]);
+    EXPECT_FLOAT_EQ(r.mesh.positions[i].y, expectY[i]);
+    EXPECT_FLOAT_EQ(r.mesh.positions[i].z, q.pos[3 * i + 2]);
+    EXPECT_NEAR(r.mesh.normals[i].y, 1.0f, 1e-6f);
+  }
+
+  // A mirroring joint flips the winding with the normals, so faces stay front-facing.
+  j["nodes"][1]["scale"] = {-1, 1, 1};
+  writeJson(d / "mirrored.gltf", j);
+  r = load(d / "mirrored.gltf", 0);
+  EXPECT_EQ(windingAgreement(r.mesh), r.mesh.triangles.size());
+  EXPECT_FLOAT_EQ(r.mesh.positions[1].x, -1.0f);
+  EXPECT_NEAR(r.mesh.normals[1].y, 1.0f, 1e-6f);
+
+  // A joint index beyond the skin's joints is an error naming the vertex. (tinygltf 2.7 refuses a skin
+  // without inverseBindMatrices, which glTF allows, so the matrices stay.)
+  j["skins"][0]["joints"] = {1};
+  writeJson(d / "bad-joint.gltf", j);
+  const std::string e = loadError(d / "bad-joint.gltf", 0);
+  EXPECT_NE(e.find("bad-joint.gltf: mesh 0 \"Quad\" primitive 0: JOINTS_0 of vertex 2 names joint 1 (the skin has 1)"),
+            std::string::npos) << e;
+}
