@@ -201,17 +201,21 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
   m["writeSeconds"] = writeSeconds;
   m["evaluationsPerSecond"] = computeSeconds > 0 ? double(evaluations) / computeSeconds : 0.0;
 
-  if (opt.gltf) {
+  if (opt.gltf || opt.glb) {
     std::vector<LevelGltfBlock> gb(blocks.size());
     for (size_t b = 0; b < blocks.size(); ++b) gb[b] = {blocks[b].name, blocks[b].input, blocks[b].uvSet};
     std::vector<LevelGltfInstance> gi(layout.instances.size());
     for (size_t i = 0; i < gi.size(); ++i)
       gi[i] = {layout.instances[i].name, layout.instances[i].blockIndex, layout.instances[i].transform, maps[i]};
-    LevelGltfReport gr = writeLevelGltf(outDir / "level.gltf", gb, gi);
-    for (const auto& w : gr.warnings)
-      if (log) log("warning: " + w);
-    m["gltf"] = {{"file", "level.gltf"}, {"nodes", gr.nodes}, {"materials", gr.materials}, {"images", gr.images},
-                 {"warnings", gr.warnings}};
+    for (const char* file : {"level.gltf", "level.glb"}) {
+      const bool glb = isGlbTarget(file);
+      if (!(glb ? opt.glb : opt.gltf)) continue;
+      LevelGltfReport gr = writeLevelGltf(outDir / file, gb, gi);
+      for (const auto& w : gr.warnings)
+        if (log) log("warning: " + w);
+      m[glb ? "glb" : "gltf"] = {{"file", file}, {"nodes", gr.nodes}, {"materials", gr.materials},
+                                 {"images", gr.images}, {"warnings", gr.warnings}};
+    }
   }
   m["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   writeTextAtomically(outDir / "manifest.json", m.dump(2) + "\n");

@@ -19,7 +19,8 @@ namespace aobake {
 struct AssembleOptions {
   OcclusionModel model = OcclusionModel::Directional;  // Simple: AO_j = A_j (--no-direction)
   std::filesystem::path tclipFile;  // a table from `aobake tclip` read bilinearly; empty = the closed form
-  bool gltf = false;                // also write level.gltf
+  bool gltf = false;                // also write level.gltf (+ level.bin)
+  bool glb = false;                 // also write level.glb (maps embedded)
   std::string commandLine;
 };
 

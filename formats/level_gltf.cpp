@@ -24,6 +24,7 @@
 
 #include "bake/errors.h"
 #include "formats/file_util.h"
+#include "formats/gltf_writer.h"
 #include "formats/tinygltf.h"
 
 namespace fs = std::filesystem;
@@ -246,6 +247,7 @@ constexpr int kArrayBuffer = 34962, kElementArrayBuffer = 34963;
 // The level being assembled: the glTF arrays in output order and the bytes of its one buffer.
 struct Level {
   fs::path outDir;  // absolute, normalized
+  bool embed = false;  // a .glb: image files go into the buffer
   json accessors = json::array(), bufferViews = json::array(), images = json::array(), samplers = json::array(),
        textures = json::array(), materials = json::array(), meshes = json::array(), nodes = json::array();
   std::vector<uint8_t> bin;
@@ -254,8 +256,17 @@ struct Level {
   std::vector<std::string> warnings;
   std::map<fs::path, int> fileImages;   // absolute file -> image: a kit's shared texture is one image
   std::vector<int> accessorRoles;       // per accessor: kVertexData | kIndexData | kOtherData
+  size_t externalImageFiles = 0;        // image files referenced by URI (not embedded)
 
   void setViewTargets();
+
+  // Appends `bytes` to the buffer (4-byte aligned) as a bufferView of their own; returns its index.
+  int embedBytes(const std::vector<uint8_t>& bytes) {
+    while (bin.size() % 4) bin.push_back(0);
+    bufferViews.push_back({{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", bytes.size()}});
+    bin.insert(bin.end(), bytes.begin(), bytes.end());
+    return int(bufferViews.size()) - 1;
+  }
 
   std::string uriFor(const fs::path& file) const { return fileUriReference(absoluteNormal(file).lexically_relative(outDir)); }
 };
@@ -487,9 +498,21 @@ int BlockImporter::image(int i) {
       p = absoluteNormal(p);
       if (auto it = level_.fileImages.find(p); it != level_.fileImages.end()) return images_[i] = it->second;
       std::error_code ec;
-      if (!fs::is_regular_file(p, ec))
-        level_.warnings.push_back(name_ + ": " + where + " " + pathString(p) + " does not exist; level.gltf refers to it anyway");
-      out["uri"] = level_.uriFor(p);
+      const bool exists = fs::is_regular_file(p, ec);
+      // A .glb embeds the image when its type is known (a bufferView image needs a mimeType).
+      std::string mime = out.value("mimeType", "");
+      if (exists && mime.empty() && !imageKind(p).empty()) mime = "image/" + imageKind(p);
+      if (level_.embed && exists && !mime.empty()) {
+        out["bufferView"] = level_.embedBytes(readFileBytes(p));
+        out["mimeType"] = mime;
+      } else {
+        if (!exists)
+          level_.warnings.push_back(name_ + ": " + where + " " + pathString(p) + " does not exist; the level refers to it anyway");
+        else if (level_.embed)
+          level_.warnings.push_back(name_ + ": " + where + " " + pathString(p) + " is of no known image type; the level refers to it instead of embedding it");
+        out["uri"] = level_.uriFor(p);
+        ++level_.externalImageFiles;
+      }
       level_.fileImages[p] = int(level_.images.size());
     }
   } else {
@@ -711,6 +734,12 @@ BlockTemplate BlockImporter::run() {
 
 }  // namespace
 
+bool isGlbTarget(const fs::path& target) {
+  std::string ext = pathString(target.extension());
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return ext == ".glb";
+}
+
 std::string fileUriReference(const fs::path& relative) {
   static const char* hex = "0123456789ABCDEF";
   std::u8string u = relative.generic_u8string();
@@ -729,6 +758,7 @@ LevelGltfReport writeLevelGltf(const fs::path& target, const std::vector<LevelGl
   if (target.filename().empty()) throw OutputError(pathString(target) + ": not a file name");
   Level level;
   level.outDir = absoluteNormal(target).parent_path();
+  level.embed = isGlbTarget(target);
   const fs::path binPath = target.parent_path() / fs::u8path(pathString(target.stem()) + ".bin");
 
   // Instances first (cheap checks before any block is read): block index, transform, map file.
@@ -779,8 +809,10 @@ LevelGltfReport writeLevelGltf(const fs::path& target, const std::vector<LevelGl
                                 {"wrapS", kClampToEdge}, {"wrapT", kClampToEdge}});
       aoSampler = int(level.samplers.size()) - 1;
     }
-    level.images.push_back({{"uri", level.uriFor(abs)}, {"mimeType", "image/" + mapKinds.at(abs)},
-                            {"name", pathString(abs.filename())}});
+    json image = {{"mimeType", "image/" + mapKinds.at(abs)}, {"name", pathString(abs.filename())}};
+    if (level.embed) image["bufferView"] = level.embedBytes(readFileBytes(abs));
+    else image["uri"] = level.uriFor(abs), ++level.externalImageFiles;
+    level.images.push_back(std::move(image));
     level.textures.push_back({{"sampler", aoSampler}, {"source", int(level.images.size()) - 1}});
     return mapTextures[abs] = int(level.textures.size()) - 1;
   };
@@ -835,7 +867,7 @@ LevelGltfReport writeLevelGltf(const fs::path& target, const std::vector<LevelGl
     if (!roots.empty()) level.nodes[parent]["children"] = std::move(roots);
   }
 
-  const size_t imageFiles = level.fileImages.size() + mapTextures.size();
+  const size_t imageFiles = level.externalImageFiles;
   if (imageFiles > kManyImageFiles)
     level.warnings.push_back(
         pathString(target.filename()) + " references " + std::to_string(imageFiles) +
@@ -862,8 +894,11 @@ LevelGltfReport writeLevelGltf(const fs::path& target, const std::vector<LevelGl
   put("textures", level.textures), put("images", level.images), put("samplers", level.samplers);
   put("accessors", level.accessors), put("bufferViews", level.bufferViews);
   while (level.bin.size() % 4) level.bin.push_back(0);  // GLB-style padding; harmless for .gltf
-  if (!level.bin.empty())
-    root["buffers"] = json::array({{{"uri", fileUriReference(binPath.filename())}, {"byteLength", level.bin.size()}}});
+  if (!level.bin.empty()) {
+    json buffer = {{"byteLength", level.bin.size()}};
+    if (!level.embed) buffer["uri"] = fileUriReference(binPath.filename());  // a GLB's buffer 0 is its BIN chunk
+    root["buffers"] = json::array({std::move(buffer)});
+  }
   std::set<std::string> usedExt = level.declaredUsed;
   collectExtensions(root, usedExt);
   if (!usedExt.empty()) root["extensionsUsed"] = usedExt;
@@ -878,13 +913,24 @@ LevelGltfReport writeLevelGltf(const fs::path& target, const std::vector<LevelGl
   std::error_code ec;
   fs::create_directories(level.outDir, ec);
   if (ec) throw OutputError(pathString(level.outDir) + ": cannot create the output folder: " + ec.message());
-  writeAtomically(binPath, [&](const fs::path& tmp) {
-    std::ofstream f(tmp, std::ios::binary);
-    f.write(reinterpret_cast<const char*>(level.bin.data()), std::streamsize(level.bin.size()));
-    f.close();
-    if (!f) throw OutputError(pathString(binPath) + ": write failed: " + std::strerror(errno));
-  });
-  writeTextAtomically(target, text);
+  auto writeBytes = [](const fs::path& file, const std::vector<uint8_t>& bytes) {
+    writeAtomically(file, [&](const fs::path& tmp) {
+      std::ofstream f(tmp, std::ios::binary);
+      f.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+      f.close();
+      if (!f) throw OutputError(pathString(file) + ": write failed: " + std::strerror(errno));
+    });
+  };
+  if (level.embed) {
+    // GLB lengths are 32-bit (glTF 2.0 section 4.4.2): header, two chunk headers, JSON and BIN.
+    if (uint64_t(level.bin.size()) + text.size() + 28 + 8 > uint64_t(0xFFFFFFFFu))
+      throw OutputError(pathString(target) + ": " + std::to_string(level.bin.size() >> 20) +
+                        " MiB of geometry and maps exceed a GLB's 4 GiB; write level.gltf (--gltf) instead");
+    writeBytes(target, makeGlb(text, level.bin));
+  } else {
+    writeBytes(binPath, level.bin);
+    writeTextAtomically(target, text);
+  }
   report.warnings = std::move(level.warnings);
   return report;
 }

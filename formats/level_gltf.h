@@ -1,6 +1,7 @@
-// The assembled level as one glTF 2.0 file (`level.gltf` + `level.bin`) that any viewer opens: every
-// instance's block geometry placed by its transform, each instance with its own material copies whose
-// occlusionTexture is the instance's AO map (DESIGN.md section 4, "optionally a glTF of the level").
+// The assembled level as one glTF 2.0 file (`level.gltf` + `level.bin`, or `level.glb`) that any
+// viewer opens: every instance's block geometry placed by its transform, each instance with its own
+// material copies whose occlusionTexture is the instance's AO map (DESIGN.md section 4, "optionally a
+// glTF of the level").
 //
 // What is carried from a block file: the default scene's node hierarchy (node transforms kept, copied
 // per instance because a glTF node has one parent), EXT_mesh_gpu_instancing (accessors remapped), the
@@ -43,7 +44,11 @@ struct LevelGltfReport {
 
 // Writes target (level.gltf) and a binary buffer next to it (target stem + ".bin"), each atomically
 // (temporary name, then rename; the .bin first, so a finished .gltf never points at a missing buffer).
-// The output folder is created when missing.
+// A target ending in ".glb" is instead one self-contained GLB whose BIN chunk holds the geometry, every
+// AO map and every block image file of a known type (PNG, JPEG, or a file with a mimeType), so that a
+// viewer loads one file however many instances there are (DESIGN.md section 4: three.js stops at about
+// 1300 separate image files); data: and http: images stay as they are. The output folder is created
+// when missing.
 //
 // Per instance: a node named after the instance whose `matrix` is the transform, written with full
 // double precision (omitted when it is the identity); a transform with shear, which a glTF node matrix
@@ -61,6 +66,9 @@ struct LevelGltfReport {
 // file named). Throws OutputError when an output cannot be written.
 LevelGltfReport writeLevelGltf(const std::filesystem::path& target, const std::vector<LevelGltfBlock>& blocks,
                                const std::vector<LevelGltfInstance>& instances);
+
+// Whether writeLevelGltf writes `target` as a GLB (its extension is .glb, any case).
+bool isGlbTarget(const std::filesystem::path& target);
 
 // A relative file path as a URI reference (RFC 3986): '/' separators, every byte outside the unreserved
 // set (ALPHA DIGIT - . _ ~) percent-encoded as UTF-8 ("maps/säule 1.png" -> "maps/s%C3%A4ule%201.png").

@@ -17,7 +17,7 @@ step() {  # step NAME COMMAND...: runs a step and records its seconds
 }
 
 step bake      $A bake samples/kit/*.glb -o out/kit --resolution 256 --samples 256 --distance 1.0 --grid 32
-step assemble  $A assemble samples/layouts/dungeon.json -o out/dungeon --gltf
+step assemble  $A assemble samples/layouts/dungeon.json -o out/dungeon --gltf --glb
 step reference $A reference samples/layouts/dungeon.json -o out/dungeon_reference --samples 128
 step compare   bash -c "$A compare out/dungeon/manifest.json out/dungeon_reference/manifest.json --heatmap out/dungeon_error.png --json > out/dungeon_error.json"
 step previews  bash -c "$A preview samples/kit/arch.glb --maps out/kit -o out/preview_block.png -q &&
@@ -32,7 +32,7 @@ m = json.load(open("out/dungeon/manifest.json"))
 print()
 print("demo summary")
 print(f"  bake the kit (11 blocks, maps and grids)   {bake:>7} s   -> out/kit/")
-print(f"  assemble dungeon.json ({m['totals']['instances']} instances)       {asm:>7} s   -> out/dungeon/ (manifest.json, level.gltf)")
+print(f"  assemble dungeon.json ({m['totals']['instances']} instances)       {asm:>7} s   -> out/dungeon/ (manifest.json, level.gltf, level.glb)")
 print(f"  reference (the whole level ray-traced)     {ref:>7} s   -> out/dungeon_reference/")
 print(f"  compare assembled against reference        {cmp_:>7} s   -> out/dungeon_error.png")
 print(f"  previews                                   {prev:>7} s   -> out/preview_block.png, out/preview_dungeon.png, out/preview_compare.png")

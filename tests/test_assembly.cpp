@@ -332,10 +332,13 @@ TEST(Assembly, LevelGltfFromTheCommandLinePassesTheValidator) {
                                                               instance("wall", "wall", translate(0, 0, -2.1)),
                                                               instance("mirrored", "wall", translate(0, 0, 2.1) * scale(-1, 1, 1)),
                                                               instance("far", "floor", translate(1e6, 0, 0))}));
-  RunResult r = runAobake("assemble " + q(layout) + " -o " + q(k.dir / "out") + " --gltf --json -q");
+  RunResult r = runAobake("assemble " + q(layout) + " -o " + q(k.dir / "out") + " --gltf --glb --json -q");
   ASSERT_EQ(r.code, 0) << r.err;
   json m = json::parse(r.out);
   EXPECT_EQ(m["gltf"]["file"], "level.gltf");
+  EXPECT_EQ(m["glb"]["file"], "level.glb");
+  EXPECT_EQ(m["glb"]["materials"], m["gltf"]["materials"]);
+  ASSERT_TRUE(fs::is_regular_file(k.dir / "out" / "level.glb"));
   json g = json::parse(readAll(k.dir / "out" / "level.gltf"));
   // Every instance has its own material whose occlusionTexture is its map (the far floor: its block's own).
   std::set<std::string> uris;
@@ -346,12 +349,15 @@ TEST(Assembly, LevelGltfFromTheCommandLinePassesTheValidator) {
   fs::path validator = fs::path(AOBAKE_SOURCE_DIR) / "build" / "npm" / "node_modules" / "gltf-validator";
   if (!fs::is_directory(validator) || std::system("command -v node >/dev/null 2>&1") != 0)
     GTEST_SKIP() << "the glTF validator is not installed (scripts/install_validator.sh)";
-  std::string cmd = "node '" + (fs::path(AOBAKE_SOURCE_DIR) / "tests" / "validate_gltf.js").string() + "' '" +
-                    (k.dir / "out" / "level.gltf").string() + "' > '" + (k.dir / "validation.json").string() + "'";
-  int status = std::system(cmd.c_str());
-  json v = json::parse(readAll(k.dir / "validation.json"));
-  EXPECT_EQ(WEXITSTATUS(status), 0) << v.dump(1);
-  EXPECT_EQ(v["numErrors"], 0) << v.dump(1);
+  for (const char* file : {"level.gltf", "level.glb"}) {
+    SCOPED_TRACE(file);
+    std::string cmd = "node '" + (fs::path(AOBAKE_SOURCE_DIR) / "tests" / "validate_gltf.js").string() + "' '" +
+                      (k.dir / "out" / file).string() + "' > '" + (k.dir / "validation.json").string() + "'";
+    int status = std::system(cmd.c_str());
+    json v = json::parse(readAll(k.dir / "validation.json"));
+    EXPECT_EQ(WEXITSTATUS(status), 0) << v.dump(1);
+    EXPECT_EQ(v["numErrors"], 0) << v.dump(1);
+  }
 }
 
 TEST(Assembly, BakeWithALayoutBakesOnlyTheBlocksItUses) {

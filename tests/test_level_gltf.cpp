@@ -682,6 +682,72 @@ TEST_F(LevelGltf, ManySeparateMapFilesAreWarnedAbout) {
   instances.push_back(instances[0]);
   instances.back().name = "again";
   EXPECT_TRUE(writeLevelGltf(target, blocks.list, instances).warnings.empty());
+  // A .glb embeds them: no warning however many.
+  instances.push_back({"one-more", 0, glm::dmat4(1.0), out / "many" / "extra.png"});
+  fs::copy_file(blocks.dir / "crate.ao.png", out / "many" / "extra.png");
+  EXPECT_FALSE(writeLevelGltf(target, blocks.list, instances).warnings.empty());
+  EXPECT_TRUE(writeLevelGltf(out / "level.glb", blocks.list, instances).warnings.empty());
+}
+
+// level.glb: one file, its BIN chunk holding the geometry, every map and every block image file; no URI
+// left but data: ones. The validator reads it without errors or warnings.
+TEST_F(LevelGltf, GlbEmbedsEveryMapAndImage) {
+  const fs::path glb = out / "level.glb";
+  ASSERT_TRUE(isGlbTarget(glb) && isGlbTarget(out / "LEVEL.GLB") && !isGlbTarget(target));
+  LevelGltfReport rep = writeLevelGltf(glb, blocks.list, instances);
+  const std::vector<uint8_t> bytes = fileBytes(glb);
+  ASSERT_GE(bytes.size(), 28u);
+  auto u32 = [&](size_t at) {
+    uint32_t v;
+    std::memcpy(&v, bytes.data() + at, 4);
+    return v;
+  };
+  ASSERT_EQ(u32(0), 0x46546C67u);  // "glTF"
+  EXPECT_EQ(u32(4), 2u);
+  EXPECT_EQ(u32(8), bytes.size());
+  const uint32_t jsonLength = u32(12);
+  ASSERT_EQ(u32(16), 0x4E4F534Au);  // "JSON"
+  const json doc = json::parse(std::string(bytes.begin() + 20, bytes.begin() + 20 + jsonLength));
+  const size_t binAt = 20 + jsonLength;
+  ASSERT_EQ(u32(binAt + 4), 0x004E4942u);  // "BIN\0"
+  const uint32_t binLength = u32(binAt);
+  EXPECT_EQ(binAt + 8 + binLength, bytes.size());
+  ASSERT_EQ(doc["buffers"].size(), 1u);
+  EXPECT_FALSE(doc["buffers"][0].contains("uri"));
+  EXPECT_LE(doc["buffers"][0]["byteLength"].get<size_t>(), binLength);
+  EXPECT_FALSE(fs::exists(out / "level.bin"));
+
+  // Every image is a bufferView; a map's image (named after its file) holds that file's bytes, and each of
+  // the six map files is there once.
+  std::map<fs::path, size_t> mapImages;
+  for (const auto& img : doc["images"]) {
+    ASSERT_TRUE(img.contains("bufferView")) << img.dump();
+    EXPECT_FALSE(img.contains("uri"));
+    EXPECT_TRUE(img["mimeType"] == "image/png" || img["mimeType"] == "image/jpeg") << img.dump();
+    const json& view = doc["bufferViews"][img["bufferView"].get<int>()];
+    EXPECT_FALSE(view.contains("target"));
+    const size_t at = binAt + 8 + view.value("byteOffset", size_t(0));
+    const std::vector<uint8_t> embedded(bytes.begin() + at, bytes.begin() + at + view["byteLength"].get<size_t>());
+    for (const auto& inst : instances)
+      if (img.value("name", "") == pathString(inst.map.filename())) {
+        EXPECT_EQ(embedded, fileBytes(inst.map)) << inst.map;
+        ++mapImages[inst.map];
+        break;
+      }
+  }
+  EXPECT_EQ(mapImages.size(), 6u);
+  for (const auto& [file, n] : mapImages) EXPECT_EQ(n, 1u) << file;
+  EXPECT_EQ(rep.images, doc["images"].size());
+  // The same level otherwise: as many nodes, meshes and materials as level.gltf.
+  LevelGltfReport plain = writeLevelGltf(target, blocks.list, instances);
+  EXPECT_EQ(rep.nodes, plain.nodes);
+  EXPECT_EQ(rep.materials, plain.materials);
+  EXPECT_EQ(rep.images, plain.images);
+
+  const json v = validate(glb);
+  SKIP_WITHOUT_VALIDATOR(v);
+  EXPECT_EQ(v["numErrors"], 0) << issuesText(v);
+  EXPECT_EQ(v["numWarnings"], 0) << issuesText(v);
 }
 
 TEST_F(LevelGltf, BlocksSharingATextureFileShareItsImage) {
@@ -761,6 +827,14 @@ TEST(LevelGltfKhronos, SampleModelsAsBlocksValidate) {
               v["validatorVersion"].get<std::string>().c_str(), v["numErrors"].get<int>(), v["numWarnings"].get<int>(),
               v["numInfos"].get<int>(), v["numHints"].get<int>(), issuesText(v).c_str());
   EXPECT_EQ(v["numErrors"], 0) << issuesText(v);
+  // The same level as one .glb (the models' external textures embedded, with spaces and Unicode in
+  // their names): as valid, and nothing left to fetch but data: URIs.
+  writeLevelGltf(dir / "out" / "level.glb", blocks, instances);
+  const json g = validate(dir / "out" / "level.glb");
+  std::printf("the same as level.glb: %d errors, %d warnings\n%s", g["numErrors"].get<int>(), g["numWarnings"].get<int>(),
+              issuesText(g).c_str());
+  EXPECT_EQ(g["numErrors"], 0) << issuesText(g);
+  EXPECT_LE(g["numWarnings"].get<int>(), v["numWarnings"].get<int>()) << issuesText(g);
 }
 
 }  // namespace
