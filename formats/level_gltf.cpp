@@ -872,8 +872,8 @@ LevelGltfReport writeLevelGltf(const fs::path& target, const std::vector<LevelGl
     level.warnings.push_back(
         pathString(target.filename()) + " references " + std::to_string(imageFiles) +
         " separate image files: three.js (r187) in Chromium fails to load more than about 1300 of one glTF "
-        "(net::ERR_INSUFFICIENT_RESOURCES) and then shows instances without AO; a .glb with the maps embedded "
-        "(or an atlas) is the way out (DESIGN.md section 4)");
+        "(net::ERR_INSUFFICIENT_RESOURCES) and then shows instances without AO; level.glb (aobake assemble --glb) "
+        "embeds them");
 
   level.setViewTargets();
 
