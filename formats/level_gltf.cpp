@@ -40,6 +40,10 @@ constexpr int kLinear = 9729, kLinearMipmapLinear = 9987, kClampToEdge = 33071;
 // files of one glTF; warn well before that.
 constexpr size_t kManyImageFiles = 1000;
 
+// Skins are not copied: a skinned mesh is placed by its node. The bake placed it by its joints (its rest
+// pose), which is the same place when the file's rest pose is its bind pose, as exporters write it.
+constexpr const char* kDroppedSkins = "skins (skinned meshes placed by their node, not their joints)";
+
 // Relative tolerance on |ci . cj| / (|ci| |cj|) for the columns of a transform's linear part to count as
 // orthogonal, i.e. the matrix as TRS-decomposable: below float32 resolution (6e-8 is its epsilon),
 // which is what viewers compose transforms in. Anything above is written as two exact TRS nodes.
@@ -590,7 +594,6 @@ int BlockImporter::mesh(int i) {
   const json& m = element("meshes", i);
   std::string where = "mesh " + std::to_string(i);
   if (const json* n = member(m, "name"); n && n->is_string()) where += " \"" + n->get<std::string>() + "\"";
-  if (member(m, "weights")) drop("morph targets");
   const json* prims = member(m, "primitives");
   if (!prims || !prims->is_array()) fail(where + ": primitives missing");
   BlockTemplate::Mesh out;
@@ -612,14 +615,27 @@ int BlockImporter::mesh(int i) {
     for (auto it = attrs->begin(); it != attrs->end(); ++it) {
       const std::string& k = it.key();
       if (k.rfind("JOINTS_", 0) == 0 || k.rfind("WEIGHTS_", 0) == 0) {
-        drop("skins");
+        drop(kDroppedSkins);
         continue;
       }
       q["attributes"][k] = accessor(index(*attrs, k.c_str(), "accessors", pw + " attribute"), kVertexData);
     }
     if (int a = index(prim, "indices", "accessors", pw); a >= 0) q["indices"] = accessor(a, kIndexData);
     if (mode != 4) q["mode"] = mode;
-    if (member(prim, "targets")) drop("morph targets");
+    // Morph targets stay (the bake applied them at their default weights, and so do viewers).
+    if (const json* targets = member(prim, "targets")) {
+      if (!targets->is_array()) fail(pw + ": targets is not an array");
+      json outTargets = json::array();
+      for (size_t t = 0; t < targets->size(); ++t) {
+        const json& target = (*targets)[t];
+        if (!target.is_object()) fail(pw + ": morph target " + std::to_string(t) + " is not an object");
+        json o = json::object();
+        for (auto it = target.begin(); it != target.end(); ++it)
+          o[it.key()] = accessor(index(target, it.key().c_str(), "accessors", pw + " morph target " + std::to_string(t)), kVertexData);
+        outTargets.push_back(std::move(o));
+      }
+      q["targets"] = std::move(outTargets);
+    }
     if (const json* ext = member(prim, "extensions"); ext && ext->is_object())
       for (auto it = ext->begin(); it != ext->end(); ++it) drop("primitive extension " + it.key());
     if (const json* x = member(prim, "extras")) q["extras"] = *x;
@@ -631,6 +647,7 @@ int BlockImporter::mesh(int i) {
     out.j = json::object();
     for (const char* k : {"name", "extras"})
       if (const json* v = member(m, k)) out.j[k] = *v;
+    if (const json* w = member(m, "weights"); w && outPrims[0].contains("targets")) out.j["weights"] = *w;
     out.j["primitives"] = std::move(outPrims);
     t_.meshes.push_back(std::move(out));
     result = int(t_.meshes.size()) - 1;
@@ -648,9 +665,11 @@ int BlockImporter::copyNode(int i, std::vector<char>& onPath, int depth) {
   for (const char* k : {"name", "matrix", "translation", "rotation", "scale", "extras"})
     if (const json* v = member(n, k)) out.j[k] = *v;
   if (member(n, "camera")) drop("cameras");
-  if (member(n, "skin")) drop("skins");
-  if (member(n, "weights")) drop("morph targets");
+  if (member(n, "skin")) drop(kDroppedSkins);
   if (int m = index(n, "mesh", "meshes", where); m >= 0) out.mesh = mesh(m);
+  // A node's morph weights override its mesh's (they need the mesh).
+  if (const json* w = member(n, "weights"); w && out.mesh >= 0 && t_.meshes[out.mesh].j["primitives"][0].contains("targets"))
+    out.j["weights"] = *w;
   if (const json* ext = member(n, "extensions"); ext && ext->is_object()) {
     for (auto it = ext->begin(); it != ext->end(); ++it) {
       if (it.key() == "EXT_mesh_gpu_instancing" && out.mesh >= 0) {
@@ -719,7 +738,7 @@ BlockTemplate BlockImporter::run() {
   if (t_.meshes.empty()) fail("the default scene has no triangle primitives");
 
   if (count("animations")) drop("animations");
-  if (count("skins")) drop("skins");
+  if (count("skins")) drop(kDroppedSkins);
   if (count("cameras")) drop("cameras");
   if (const json* ext = member(j_, "extensions"); ext && ext->is_object())
     for (auto it = ext->begin(); it != ext->end(); ++it)

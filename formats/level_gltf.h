@@ -5,11 +5,12 @@
 //
 // What is carried from a block file: the default scene's node hierarchy (node transforms kept, copied
 // per instance because a glTF node has one parent), EXT_mesh_gpu_instancing (accessors remapped), the
-// meshes' triangle primitives, materials (every property and extension kept; texture references
+// meshes' triangle primitives with their morph targets and weights (the bake applied the default
+// weights, as viewers do), materials (every property and extension kept; texture references
 // remapped), textures, samplers and images (external URIs rewritten relative to the output folder,
 // bufferView images copied, data URIs kept), and the accessors and bufferViews those need, whose bytes
 // go once per block into the level's .bin (shared by all instances of the block). What is dropped, with
-// a warning in the report: animations, skins (and JOINTS_n/WEIGHTS_n), cameras, morph targets,
+// a warning in the report: animations, skins (and JOINTS_n/WEIGHTS_n), cameras,
 // KHR_lights_punctual lights, KHR_materials_variants, POINTS/LINES primitives (not baked either); nodes
 // left with nothing to draw (a camera's, a light's) are left out without a warning.
 #pragma once

@@ -723,8 +723,10 @@ def seed_corpora(c):
     j["buffers"][0] = {"byteLength": len(b), "uri": data_uri(b)}
     j["bufferViews"] += [{"buffer": 0, "byteOffset": 140, "byteLength": 48},
                          {"buffer": 0, "byteOffset": 188, "byteLength": 48}]
-    j["accessors"] += [{"bufferView": 4, "componentType": 5126, "count": 4, "type": "VEC3"},
-                       {"bufferView": 5, "componentType": 5126, "count": 4, "type": "VEC3"}]
+    j["accessors"] += [{"bufferView": 4, "componentType": 5126, "count": 4, "type": "VEC3",
+                        "min": [0, 2, 0], "max": [0, 2, 0]},
+                       {"bufferView": 5, "componentType": 5126, "count": 4, "type": "VEC3",
+                        "min": [0, 0, 0], "max": [1, 0, 0]}]
     j["meshes"][0]["primitives"][0]["targets"] = [{"POSITION": 4}, {"POSITION": 5, "NORMAL": 5}]
     j["meshes"][0]["weights"] = [0.5, 0]
     j["nodes"][0]["weights"] = [0.25, 1]

@@ -762,6 +762,37 @@ TEST_F(LevelGltf, BlocksSharingATextureFileShareItsImage) {
   EXPECT_EQ(rep.images, 8u);
 }
 
+// Morph targets are kept with their weights (the bake applied them, and a viewer must show the same
+// shape): the fuzz seed quad-morph.gltf, whose node weights override its mesh's.
+TEST(LevelGltfMorph, TargetsAndWeightsAreKept) {
+  const fs::path block = fs::path(AOBAKE_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / "gltf" / "quad-morph.gltf";
+  const fs::path dir = scratchDir("level-gltf-morph");
+  writeMap(dir / "maps" / "ao.png");
+  std::vector<LevelGltfInstance> instances = {{"a", 0, glm::dmat4(1.0), dir / "maps" / "ao.png"},
+                                              {"b", 0, glm::translate(glm::dmat4(1.0), glm::dvec3(2, 0, 0)), dir / "maps" / "ao.png"}};
+  LevelGltfReport rep = writeLevelGltf(dir / "out" / "level.gltf", {{"quad", block, 0}}, instances);
+  for (const auto& w : rep.warnings) EXPECT_EQ(w.find("morph"), std::string::npos) << w;
+  const json doc = json::parse(readAll(dir / "out" / "level.gltf"));
+  ASSERT_EQ(doc["meshes"].size(), 2u);
+  for (const auto& mesh : doc["meshes"]) {
+    EXPECT_EQ(mesh["weights"], json::array({0.5, 0}));
+    ASSERT_EQ(mesh["primitives"][0]["targets"].size(), 2u);
+    EXPECT_TRUE(mesh["primitives"][0]["targets"][1].contains("NORMAL"));
+  }
+  size_t weighted = 0;
+  for (const auto& node : doc["nodes"])
+    if (node.contains("weights")) {
+      EXPECT_EQ(node["weights"], json::array({0.25, 1}));
+      EXPECT_TRUE(node.contains("mesh"));
+      ++weighted;
+    }
+  EXPECT_EQ(weighted, 2u);
+  const json v = validate(dir / "out" / "level.gltf");
+  SKIP_WITHOUT_VALIDATOR(v);
+  EXPECT_EQ(v["numErrors"], 0) << issuesText(v);
+  EXPECT_EQ(v["numWarnings"], 0) << issuesText(v);
+}
+
 TEST(LevelGltfUri, PercentEncodesAsRfc3986Requires) {
   EXPECT_EQ(fileUriReference("maps/a-b_c.d~e.png"), "maps/a-b_c.d~e.png");
   EXPECT_EQ(fileUriReference("../x y/säule #1?.png"), "../x%20y/s%C3%A4ule%20%231%3F.png");
