@@ -26,6 +26,7 @@ target_link_libraries(aobake_bake PUBLIC aobake_core embree TBB::tbb)
 # aobake_pipeline: whole jobs from files to files (what the command line calls).
 add_library(aobake_pipeline STATIC
   block_bake.cpp
+  block_inspect.cpp
   level_assembly.cpp
   reference_bake.cpp
   compare_outputs.cpp

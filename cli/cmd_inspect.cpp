@@ -1,4 +1,5 @@
-// `aobake inspect FILE`: an output's header attributes and per-channel statistics.
+// `aobake inspect FILE`: an output's header attributes and per-channel statistics, or what a glTF block
+// holds and whether its UV sets can carry an AO map.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -6,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bake/block_inspect.h"
 #include "bake/errors.h"
 #include "cli/commands.h"
 #include "formats/bake_report.h"
@@ -22,7 +24,40 @@ namespace {
 struct InspectArgs {
   std::string file;
   bool json = false;
+  int resolution = 512;
+  bool allowExternal = false;
 };
+
+void printBlock(const nlohmann::json& b) {
+  const auto& lo = b["bounds"]["min"];
+  const auto& hi = b["bounds"]["max"];
+  std::printf("%zu triangles, %zu vertices in %zu primitives (%zu placed meshes)\n", b["triangles"].get<size_t>(),
+              b["vertices"].get<size_t>(), b["primitives"].size(), b["placedMeshes"].get<size_t>());
+  std::printf("bounds (%.6g, %.6g, %.6g) .. (%.6g, %.6g, %.6g), size %.6g x %.6g x %.6g\n", lo[0].get<double>(),
+              lo[1].get<double>(), lo[2].get<double>(), hi[0].get<double>(), hi[1].get<double>(), hi[2].get<double>(),
+              b["size"][0].get<double>(), b["size"][1].get<double>(), b["size"][2].get<double>());
+  std::printf("primitives:\n");
+  for (const auto& p : b["primitives"]) {
+    std::string name = p["meshName"].get<std::string>();
+    std::printf("  node %d mesh %d%s primitive %d: %zu triangles, material %d, %s\n", p["node"].get<int>(),
+                p["mesh"].get<int>(), name.empty() ? "" : (" \"" + name + "\"").c_str(), p["primitive"].get<int>(),
+                p["triangles"].get<size_t>(), p["material"].get<int>(),
+                p["doubleSided"].get<bool>() ? "double-sided" : "single-sided");
+  }
+  if (b["computedNormals"].get<size_t>())
+    std::printf("normals computed for %zu primitives\n", b["computedNormals"].get<size_t>());
+  std::printf("UV sets (measured at %d x %d):\n", b["uvResolution"].get<int>(), b["uvResolution"].get<int>());
+  if (b["uvSets"].empty()) std::printf("  none\n");
+  for (const auto& u : b["uvSets"]) {
+    std::printf("  TEXCOORD_%d: range (%.3g, %.3g) .. (%.3g, %.3g), %.1f%% zero-area triangles, %.1f%% overlapping texels: %s\n",
+                u["set"].get<int>(), u["min"][0].get<double>(), u["min"][1].get<double>(), u["max"][0].get<double>(),
+                u["max"][1].get<double>(), 100 * u["zeroAreaFraction"].get<double>(),
+                100 * u["overlapFraction"].get<double>(), u["usable"].get<bool>() ? "usable" : "unusable");
+    if (!u["usable"].get<bool>()) std::printf("    %s\n", u["reason"].get<std::string>().c_str());
+  }
+  for (const auto& w : b["warnings"]) std::printf("warning: %s\n", w.get<std::string>().c_str());
+  std::printf("-> %s\n", b["advice"].get<std::string>().c_str());
+}
 
 struct Stats {
   double min = INFINITY, max = -INFINITY, sum = 0;
@@ -102,8 +137,13 @@ int runInspect(const InspectArgs& a) {
     out["channels"]["Y"] = s.toJson();
   } else if (ext == ".json") {
     out["content"] = readJsonFile(file);
+  } else if (ext == ".gltf" || ext == ".glb") {
+    BlockInspectOptions bo;
+    bo.resolution = a.resolution;
+    bo.allowExternal = a.allowExternal;
+    out["block"] = inspectBlock(file, bo);
   } else {
-    throw InputError(a.file + ": unknown file type (expected .exr, .png or .json)");
+    throw InputError(a.file + ": unknown file type (expected .exr, .png, .json, .gltf or .glb)");
   }
   if (a.json) {
     std::printf("%s\n", out.dump(2).c_str());
@@ -144,6 +184,7 @@ int runInspect(const InspectArgs& a) {
     std::printf("\n");
   }
   if (out.contains("content")) std::printf("%s\n", out["content"].dump(2).c_str());
+  if (out.contains("block")) printBlock(out["block"]);
   return 0;
 }
 
@@ -151,10 +192,16 @@ int runInspect(const InspectArgs& a) {
 
 Runner addInspectCommand(CLI::App& app) {
   auto a = std::make_shared<InspectArgs>();
-  CLI::App* c = app.add_subcommand("inspect", "Print an output's header and statistics (EXR, PNG, JSON)");
-  c->footer("\nExample:\n  aobake inspect out/kit/wall.ao.exr\n");
+  CLI::App* c = app.add_subcommand("inspect", "Print an output's header and statistics (EXR, PNG, JSON), or a block's contents (glTF)");
+  c->footer("\nFor a .gltf/.glb block: its triangles, bounds and primitives as the bake sees them, and whether each UV set\n"
+            "can carry an AO map (else: --uv N or --unwrap).\n\n"
+            "Examples:\n  aobake inspect out/kit/wall.ao.exr\n  aobake inspect samples/kit/wall.glb\n");
   c->add_option("file", a->file, "The file")->required();
   c->add_flag("--json", a->json, "Print as JSON");
+  c->add_option("--resolution", a->resolution, "For a block: the map resolution its UV sets are measured at")
+      ->default_val(512)
+      ->check(CLI::Range(1, 16384));
+  c->add_flag("--allow-external", a->allowExternal, "For a block: read buffers outside its folder");
   return [a](const Context&) { return runInspect(*a); };
 }
 

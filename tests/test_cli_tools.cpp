@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "bake/tclip.h"
 #include "cli_runner.h"
 #include "formats/exr_io.h"
@@ -65,4 +67,54 @@ TEST(CliInspect, ShowsGridsMapsAndReports) {
   RunResult j = runAobake("inspect " + q(d / "out" / "box.bake.json"));
   EXPECT_NE(j.out.find("\"raysCast\""), std::string::npos);
   EXPECT_EQ(runAobake("inspect " + q(d / "nothing.exr")).code, 3);
+}
+
+// `aobake inspect BLOCK.glb`: the geometry as the bake sees it and whether its UV sets can carry a map.
+TEST(CliInspect, TellsWhetherABlockBakesAsItIsOrNeedsUnwrap) {
+  fs::path d = scratchDir("cli-inspect-block");
+  BlockMesh box;
+  addBox(box, {-1, 0, -1}, {1, 2, 1}, false);
+  writeGlb(d / "box.glb", box);
+  RunResult r = runAobake("inspect " + q(d / "box.glb") + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  nlohmann::json b = nlohmann::json::parse(r.out)["block"];
+  EXPECT_EQ(b["triangles"], 12);
+  EXPECT_EQ(b["bounds"]["min"], nlohmann::json::array({-1.0, 0.0, -1.0}));
+  EXPECT_EQ(b["bounds"]["max"], nlohmann::json::array({1.0, 2.0, 1.0}));
+  ASSERT_EQ(b["uvSets"].size(), 1u);
+  EXPECT_TRUE(b["uvSets"][0]["usable"].get<bool>()) << b.dump(1);
+  EXPECT_EQ(b["uvSets"][0]["zeroAreaFraction"], 0.0);
+  EXPECT_EQ(b["advice"], "bakes as it is (TEXCOORD_0)");
+  RunResult text = runAobake("inspect " + q(d / "box.glb"));
+  EXPECT_NE(text.out.find("12 triangles"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("TEXCOORD_0:"), std::string::npos) << text.out;
+
+  // Palette UVs (every UV triangle a point): unusable, with the measure named, and the way out.
+  BlockMesh palette = box;
+  for (auto& uv : palette.uvs) uv = {0.3f, 0.7f};
+  writeGlb(d / "palette.glb", palette);
+  r = runAobake("inspect " + q(d / "palette.glb") + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  b = nlohmann::json::parse(r.out)["block"];
+  ASSERT_EQ(b["uvSets"].size(), 1u);
+  EXPECT_FALSE(b["uvSets"][0]["usable"].get<bool>());
+  EXPECT_EQ(b["uvSets"][0]["zeroAreaFraction"], 1.0);
+  EXPECT_NE(b["uvSets"][0]["reason"].get<std::string>().find("zero area"), std::string::npos) << b.dump(1);
+  EXPECT_EQ(b["advice"], "no UV set can carry an AO map: bake with --unwrap");
+
+  // No UVs at all.
+  BlockMesh bare = box;
+  bare.uvs.clear();
+  writeGlb(d / "bare.glb", bare);
+  r = runAobake("inspect " + q(d / "bare.glb") + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  b = nlohmann::json::parse(r.out)["block"];
+  EXPECT_TRUE(b["uvSets"].empty());
+  EXPECT_EQ(b["advice"], "has no UV set: bake with --unwrap");
+
+  // A broken block: the reader's message and exit 3.
+  writeText(d / "broken.gltf", "{\"asset\": {\"version\": \"2.0\"}, \"meshes\": [");
+  r = runAobake("inspect " + q(d / "broken.gltf"));
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find("broken.gltf"), std::string::npos) << r.err;
 }
