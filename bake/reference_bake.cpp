@@ -82,7 +82,7 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
     } catch (const nlohmann::json::exception& e) {
       throw InputError(who + ": " + pathString(layout.blocks.at(layout.blockNames[b])) + ": " + e.what());
     }
-    R.name = R.baked.name;
+    R.name = layout.blockNames[b];  // the layout's name (the instances' and the manifest's), not the file stem
     if (b > 0 && R.baked.distance != blocks[0].baked.distance)
       throw InputError(who + ": baked with another --distance than block \"" + blocks[0].name + "\"");
   }

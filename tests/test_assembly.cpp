@@ -376,3 +376,29 @@ TEST(Assembly, BakeWithALayoutBakesOnlyTheBlocksItUses) {
   EXPECT_TRUE(fs::exists(d / "baked" / "floor.bake.json"));
   EXPECT_FALSE(fs::exists(d / "baked" / "crate.bake.json"));
 }
+
+// A layout names its blocks as it likes ("ground" for floor.bake.json): the manifests key their blocks by
+// those names, so compare and preview read them (they once looked the instances' block names up among
+// the file stems).
+TEST(Assembly, LayoutBlockNamesNeedNotBeFileStems) {
+  Kit k = bakeKit("asm-block-names", 2.0f, 8);
+  json j = {{"version", 1},
+            {"blocks", {{"ground", "baked/floor.bake.json"}, {"w", "baked/wall.bake.json"}}},
+            {"instances", json::array({{{"name", "floor"}, {"block", "ground"}},
+                                       {{"name", "wall"}, {"block", "w"}, {"translation", {0, 0, -2.1}}}})}};
+  writeText(k.dir / "named.json", j.dump());
+  RunResult a = runAobake("assemble " + q(k.dir / "named.json") + " -o " + q(k.dir / "asm") + " -q");
+  ASSERT_EQ(a.code, 0) << a.err;
+  RunResult r = runAobake("reference " + q(k.dir / "named.json") + " -o " + q(k.dir / "ref") + " --samples 16 -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* dir : {"asm", "ref"}) {
+    json m = json::parse(readAll(k.dir / dir / "manifest.json"));
+    EXPECT_TRUE(m["blocks"].contains("ground") && m["blocks"].contains("w")) << m["blocks"].dump();
+    EXPECT_EQ(m["blocks"].size(), 2u);
+  }
+  RunResult c = runAobake("compare " + q(k.dir / "asm" / "manifest.json") + " " + q(k.dir / "ref" / "manifest.json") + " --json");
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_GT(json::parse(c.out)["overall"]["texels"].get<size_t>(), 0u);
+  RunResult p = runAobake("preview " + q(k.dir / "asm" / "manifest.json") + " -o " + q(k.dir / "p.png") + " --size 64x48");
+  EXPECT_EQ(p.code, 0) << p.err;
+}
