@@ -921,6 +921,13 @@ void Reader::run() {
     for (auto& ch : s) if (ch == '\n') ch = ';';
     return s;
   };
+  // tinygltf 2.7 reports a skin without inverseBindMatrices as an error, though glTF makes them optional
+  // (identity matrices) and tinygltf loads the skin anyway (inverseBindMatrices = -1): not an error here.
+  for (const std::string bogus = "'inverseBindMatrices' property is missing in Skin.\n";;) {
+    const size_t at = err.find(bogus);
+    if (at == std::string::npos) break;
+    err.erase(at, bogus.size());
+  }
   if (!ok || !err.empty()) {
     std::string msg = clean(err.empty() ? warn : err);
     if (!ctx.refused.empty())

@@ -334,8 +334,15 @@ TEST(GltfReader, SkinnedMeshesInTheirRestPose) {
   EXPECT_FLOAT_EQ(r.mesh.positions[1].x, -1.0f);
   EXPECT_NEAR(r.mesh.normals[1].y, 1.0f, 1e-6f);
 
-  // A joint index beyond the skin's joints is an error naming the vertex. (tinygltf 2.7 refuses a skin
-  // without inverseBindMatrices, which glTF allows, so the matrices stay.)
+  // Without inverseBindMatrices (optional in glTF; tinygltf 2.7 reports it as an error, which the reader
+  // drops) the bind matrices are identities: vertex 2 follows the mirrored tip, T(0,3,0) S T(0,1,0).
+  j["skins"][0].erase("inverseBindMatrices");
+  writeJson(d / "no-ibm.gltf", j);
+  r = load(d / "no-ibm.gltf", 0);
+  EXPECT_FLOAT_EQ(r.mesh.positions[2].x, -1.0f);
+  EXPECT_FLOAT_EQ(r.mesh.positions[2].y, 4.0f);
+
+  // A joint index beyond the skin's joints is an error naming the vertex.
   j["skins"][0]["joints"] = {1};
   writeJson(d / "bad-joint.gltf", j);
   const std::string e = loadError(d / "bad-joint.gltf", 0);
