@@ -2,6 +2,7 @@
 #include "bake/block_bake.h"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -28,6 +29,34 @@ using nlohmann::json;
 namespace aobake {
 
 std::string blockName(const fs::path& input) { return pathString(input.stem()); }
+
+std::vector<fs::path> expandBlockInputs(const std::vector<fs::path>& args) {
+  std::vector<fs::path> out;
+  for (const fs::path& a : args) {
+    std::error_code ec;
+    if (!fs::is_directory(a, ec)) {
+      out.push_back(a);  // a file, or nothing: the bake of that input reports it
+      continue;
+    }
+    std::vector<fs::path> found;
+    for (fs::directory_iterator it(a, ec), end; !ec && it != end; it.increment(ec)) {
+      const fs::path& p = it->path();
+      std::string name = pathString(p.filename());
+      std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+      auto endsWith = [&](const std::string& s) {
+        return name.size() >= s.size() && name.compare(name.size() - s.size(), s.size(), s) == 0;
+      };
+      std::error_code fe;
+      if (!(endsWith(".gltf") || endsWith(".glb")) || endsWith(".unwrapped.glb") || !fs::is_regular_file(p, fe)) continue;
+      found.push_back(p);
+    }
+    if (ec) throw InputError(pathString(a) + ": cannot list the folder: " + ec.message());
+    if (found.empty()) throw InputError(pathString(a) + ": a folder without .gltf or .glb files");
+    std::sort(found.begin(), found.end());
+    out.insert(out.end(), found.begin(), found.end());
+  }
+  return out;
+}
 
 json bakeParameters(const BakeOptions& o) {
   json p;

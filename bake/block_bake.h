@@ -60,6 +60,11 @@ size_t estimateBakeBytes(size_t triangles, size_t vertices, const BakeOptions& o
 // The block name of an input file: its stem (wall.glb -> wall).
 std::string blockName(const std::filesystem::path& input);
 
+// The block files named by the command line: a file as it is; a folder as the .gltf and .glb files
+// directly inside it (sorted by name; not its subfolders, and not the NAME.unwrapped.glb copies a bake
+// with --unwrap writes). Throws InputError for a folder without any.
+std::vector<std::filesystem::path> expandBlockInputs(const std::vector<std::filesystem::path>& args);
+
 // Throws InputError (bad input or parameters), OutputError, InterruptedError.
 BlockBakeResult bakeBlockFile(const std::filesystem::path& input, const std::filesystem::path& outDir,
                               const BakeOptions& opt, const ProgressFn& progress = {}, const LogFn& log = {});

@@ -33,6 +33,12 @@ int runBake(BakeArgs& a, const Context& ctx) {
   a.opt.grid = !a.noGrid;
   a.opt.gridDirection = !a.noDirection;
   Terminal term(a.quiet);
+  {
+    std::vector<fs::path> args;
+    for (const auto& in : a.inputs) args.push_back(fs::u8path(in));
+    a.inputs.clear();
+    for (const auto& p : expandBlockInputs(args)) a.inputs.push_back(pathString(p));
+  }
   if (!a.layout.empty()) {
     // Only the blocks the layout uses: a layout names each block by its NAME.bake.json.
     Layout layout = readLayout(fs::u8path(a.layout));
@@ -112,7 +118,7 @@ Runner addBakeCommand(CLI::App& app) {
       "NAME.bake.json (parameters and figures).\n"
       "Blocks whose outputs are up to date (same input hash and parameters) are skipped.\n\n"
       "Example:\n  aobake bake samples/kit/*.glb -o out/kit --resolution 512 --samples 256 --distance 1.0\n");
-  c->add_option("inputs", a->inputs, "glTF building blocks (.gltf or .glb)")->required();
+  c->add_option("inputs", a->inputs, "glTF building blocks (.gltf or .glb), or folders of them")->required();
   c->add_option("-o,--output", a->outDir, "Output folder")->required();
   c->add_option("--resolution", a->opt.resolution, "Map width and height in texels (1..16384)")->default_val(d.resolution);
   auto* samples = c->add_option("--samples", a->opt.samples, "Rays per texel")->default_val(d.samples);

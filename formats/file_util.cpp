@@ -36,6 +36,8 @@ std::string hex128(XXH128_hash_t h) {
 }  // namespace
 
 std::vector<uint8_t> readFileBytes(const fs::path& p) {
+  std::error_code ec;
+  if (fs::is_directory(p, ec)) throw std::runtime_error(pathString(p) + " is a folder, not a file");
   std::ifstream f(p, std::ios::binary);
   if (!f) throw std::runtime_error("cannot open " + pathString(p) + ": " + std::strerror(errno));
   f.seekg(0, std::ios::end);

@@ -192,3 +192,32 @@ TEST(CliBake, PaletteUvsFailWithoutUnwrapAndBakeWithIt) {
     EXPECT_NE(again.err.find("up to date"), std::string::npos) << again.err;
   }
 }
+
+// A folder argument bakes the .gltf and .glb files directly inside it, sorted, leaving out subfolders,
+// other files and the NAME.unwrapped.glb copies an --unwrap bake writes; a folder without blocks is bad
+// input, and so is a folder named as a file (it once failed with "std::bad_alloc").
+TEST(CliBake, FoldersBakeTheBlocksInThem) {
+  fs::path d = scratchDir("cli-folder");
+  fs::create_directories(d / "kit" / "sub");
+  writeCornerBlock(d / "kit" / "b.glb");
+  writeCornerBlock(d / "kit" / "a.GLB");
+  writeCornerBlock(d / "kit" / "a.unwrapped.glb");
+  writeCornerBlock(d / "kit" / "sub" / "deep.glb");
+  writeText(d / "kit" / "notes.txt", "not a block");
+  RunResult r = runAobake("bake " + q(d / "kit") + " -o " + q(d / "out") + " --resolution 16 --samples 8 --no-grid --json -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j.size(), 2u) << j.dump(1);
+  EXPECT_EQ(j[0]["block"], "a");
+  EXPECT_EQ(j[1]["block"], "b");
+  EXPECT_FALSE(fs::exists(d / "out" / "deep.ao.exr"));
+
+  fs::create_directories(d / "empty");
+  r = runAobake("bake " + q(d / "empty") + " -o " + q(d / "out2"));
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find("a folder without .gltf or .glb files"), std::string::npos) << r.err;
+  fs::create_directories(d / "odd.json");
+  r = runAobake("assemble " + q(d / "odd.json") + " -o " + q(d / "out3"));
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find("odd.json is a folder, not a file"), std::string::npos) << r.err;
+}
