@@ -103,6 +103,17 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
+    // An unknown first word: name it and the commands, rather than CLI11's "A subcommand is required".
+    std::string names;
+    bool known = argc > 1 && std::string(argv[1]) == "help";
+    for (auto& [sub, _] : commands) {
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+      known |= argc > 1 && sub->get_name() == argv[1];
+    }
+    if (argc > 1 && argv[1][0] != '-' && !known) {
+      std::fprintf(stderr, "aobake: unknown command \"%s\" (the commands: %s, help)\n", argv[1], names.c_str());
+      return int(ExitCode::Usage);
+    }
     app.exit(e);
     return int(ExitCode::Usage);
   }

@@ -60,7 +60,9 @@ TEST(CliBake, UsageErrorsExitTwo) {
   EXPECT_EQ(runAobake("bake x.glb").code, 2);  // no -o
   EXPECT_EQ(runAobake("bake x.glb -o d --distance -1").code, 2);
   EXPECT_EQ(runAobake("bake x.glb -o d --samples 4 --target-error 0.01").code, 2);
-  EXPECT_EQ(runAobake("frobnicate").code, 2);
+  RunResult unknown = runAobake("frobnicate");
+  EXPECT_EQ(unknown.code, 2);
+  EXPECT_NE(unknown.err.find("unknown command \"frobnicate\" (the commands: bake, assemble"), std::string::npos) << unknown.err;
   RunResult h = runAobake("help bake");
   EXPECT_EQ(h.code, 0);
   EXPECT_NE(h.out.find("Example:"), std::string::npos);
