@@ -39,6 +39,27 @@ std::vector<std::string> instanceFileStems(const Layout& layout) {
   return stems;
 }
 
+json writeLevelFiles(const fs::path& outDir, const Layout& layout, const std::vector<const BakedBlock*>& blocks,
+                     const std::vector<fs::path>& pngMaps, bool gltf, bool glb, const LogFn& log) {
+  json out = json::object();
+  if (!gltf && !glb) return out;
+  std::vector<LevelGltfBlock> gb(blocks.size());
+  for (size_t b = 0; b < blocks.size(); ++b) gb[b] = {blocks[b]->name, blocks[b]->input, blocks[b]->uvSet};
+  std::vector<LevelGltfInstance> gi(layout.instances.size());
+  for (size_t i = 0; i < gi.size(); ++i)
+    gi[i] = {layout.instances[i].name, layout.instances[i].blockIndex, layout.instances[i].transform, pngMaps.at(i)};
+  for (const char* file : {"level.gltf", "level.glb"}) {
+    const bool isGlb = isGlbTarget(file);
+    if (!(isGlb ? glb : gltf)) continue;
+    LevelGltfReport gr = writeLevelGltf(outDir / file, gb, gi);
+    for (const auto& w : gr.warnings)
+      if (log) log("warning: " + w);
+    out[isGlb ? "glb" : "gltf"] = {{"file", file}, {"nodes", gr.nodes}, {"materials", gr.materials},
+                                   {"images", gr.images}, {"warnings", gr.warnings}};
+  }
+  return out;
+}
+
 std::vector<size_t> firstInstanceOfBlocks(const Layout& layout) {
   std::vector<size_t> first(layout.blockNames.size(), SIZE_MAX);
   for (size_t i = 0; i < layout.instances.size(); ++i)
@@ -203,22 +224,10 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
   m["writeSeconds"] = writeSeconds;
   m["evaluationsPerSecond"] = computeSeconds > 0 ? double(evaluations) / computeSeconds : 0.0;
 
-  if (opt.gltf || opt.glb) {
-    std::vector<LevelGltfBlock> gb(blocks.size());
-    for (size_t b = 0; b < blocks.size(); ++b) gb[b] = {blocks[b].name, blocks[b].input, blocks[b].uvSet};
-    std::vector<LevelGltfInstance> gi(layout.instances.size());
-    for (size_t i = 0; i < gi.size(); ++i)
-      gi[i] = {layout.instances[i].name, layout.instances[i].blockIndex, layout.instances[i].transform, maps[i]};
-    for (const char* file : {"level.gltf", "level.glb"}) {
-      const bool glb = isGlbTarget(file);
-      if (!(glb ? opt.glb : opt.gltf)) continue;
-      LevelGltfReport gr = writeLevelGltf(outDir / file, gb, gi);
-      for (const auto& w : gr.warnings)
-        if (log) log("warning: " + w);
-      m[glb ? "glb" : "gltf"] = {{"file", file}, {"nodes", gr.nodes}, {"materials", gr.materials},
-                                 {"images", gr.images}, {"warnings", gr.warnings}};
-    }
-  }
+  std::vector<const BakedBlock*> used(blocks.size());
+  for (size_t b = 0; b < blocks.size(); ++b) used[b] = &blocks[b];
+  const json files = writeLevelFiles(outDir, layout, used, maps, opt.gltf, opt.glb, log);
+  for (const auto& [key, value] : files.items()) m[key] = value;
   m["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   writeTextAtomically(outDir / "manifest.json", m.dump(2) + "\n");
   return m;

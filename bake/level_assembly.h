@@ -11,6 +11,7 @@
 
 #include "bake/block_bake.h"
 #include "bake/compositor.h"
+#include "formats/baked_block.h"
 #include "formats/exr_io.h"
 #include "formats/layout.h"
 
@@ -33,6 +34,13 @@ std::string instanceFileStem(const std::string& name);
 
 // The output stems of a layout's instances: file-name-safe and unique (NAME, NAME~2, ...).
 std::vector<std::string> instanceFileStems(const Layout& layout);
+
+// Writes level.gltf (+ level.bin, with `gltf`) and level.glb (with `glb`) in outDir: the layout's
+// instances with blocks[instance.blockIndex]'s geometry and pngMaps[instance] as their occlusionTexture
+// (formats/level_gltf.h). Logs the writer's warnings; returns the manifest's "gltf" and "glb" members.
+nlohmann::json writeLevelFiles(const std::filesystem::path& outDir, const Layout& layout,
+                               const std::vector<const BakedBlock*>& blocks,
+                               const std::vector<std::filesystem::path>& pngMaps, bool gltf, bool glb, const LogFn& log);
 
 // For every block of a layout, the index of the first instance that uses it (messages name it).
 std::vector<size_t> firstInstanceOfBlocks(const Layout& layout);

@@ -82,7 +82,7 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
     } catch (const nlohmann::json::exception& e) {
       throw InputError(who + ": " + pathString(layout.blocks.at(layout.blockNames[b])) + ": " + e.what());
     }
-    R.name = layout.blockNames[b];  // the layout's name (the instances' and the manifest's), not the file stem
+    R.name = R.baked.name = layout.blockNames[b];  // the layout's name (the instances' and the manifest's), not the file stem
     if (b > 0 && R.baked.distance != blocks[0].baked.distance)
       throw InputError(who + ": baked with another --distance than block \"" + blocks[0].name + "\"");
   }
@@ -111,6 +111,7 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
   const std::vector<std::string> stems = instanceFileStems(layout);
 
   json instances = json::array();
+  std::vector<fs::path> pngs(layout.instances.size());
   uint64_t rays = 0;
   double traceSeconds = 0;
   for (size_t i = 0; i < layout.instances.size(); ++i) {
@@ -145,6 +146,7 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
     const auto [exr, png] = writeInstanceMap(outDir, stems[i], B.texels.width, B.texels.height, std::move(V),
                                              "reference visibility V = 1 - AO of an instance traced against the whole level",
                                              opt.commandLine, attrs);
+    pngs[i] = png;
     instances.push_back({{"name", li.name},
                          {"block", li.block},
                          {"map", relativePathString(exr, outDir)},
@@ -174,6 +176,10 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
   m["totals"] = {{"instances", layout.instances.size()}, {"written", layout.instances.size()}, {"rays", rays}};
   m["traceSeconds"] = traceSeconds;
   m["raysPerSecond"] = traceSeconds > 0 ? double(rays) / traceSeconds : 0.0;
+  std::vector<const BakedBlock*> baked(blocks.size());
+  for (size_t b = 0; b < blocks.size(); ++b) baked[b] = &blocks[b].baked;
+  const json files = writeLevelFiles(outDir, layout, baked, pngs, opt.gltf, opt.glb, log);
+  for (const auto& [key, value] : files.items()) m[key] = value;
   m["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   writeTextAtomically(outDir / "manifest.json", m.dump(2) + "\n");
   return m;

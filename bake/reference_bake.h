@@ -18,6 +18,8 @@ struct ReferenceOptions {
   int samples = 0;            // rays per texel; 0 = each block's own bake setting (default 256 if adaptive)
   double targetError = 0.0;   // > 0: adaptive to this standard error instead
   int maxSamples = 16384;
+  bool gltf = false;          // also write level.gltf (+ level.bin) with the reference maps
+  bool glb = false;           // also write level.glb (maps embedded)
   std::string commandLine;
 };
 

@@ -389,8 +389,11 @@ TEST(Assembly, LayoutBlockNamesNeedNotBeFileStems) {
   writeText(k.dir / "named.json", j.dump());
   RunResult a = runAobake("assemble " + q(k.dir / "named.json") + " -o " + q(k.dir / "asm") + " -q");
   ASSERT_EQ(a.code, 0) << a.err;
-  RunResult r = runAobake("reference " + q(k.dir / "named.json") + " -o " + q(k.dir / "ref") + " --samples 16 -q");
+  RunResult r = runAobake("reference " + q(k.dir / "named.json") + " -o " + q(k.dir / "ref") + " --samples 16 --glb -q");
   ASSERT_EQ(r.code, 0) << r.err;
+  // The reference's level.glb: the same level with the reference maps (what a viewer shows beside the assembly).
+  EXPECT_EQ(json::parse(readAll(k.dir / "ref" / "manifest.json"))["glb"]["file"], "level.glb");
+  EXPECT_GT(fs::file_size(k.dir / "ref" / "level.glb"), fs::file_size(k.dir / "ref" / "floor.ao.png"));
   for (const char* dir : {"asm", "ref"}) {
     json m = json::parse(readAll(k.dir / dir / "manifest.json"));
     EXPECT_TRUE(m["blocks"].contains("ground") && m["blocks"].contains("w")) << m["blocks"].dump();
