@@ -5,10 +5,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
-if ! /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
-  SUDO=""
-  [[ $(id -u) -eq 0 ]] || SUDO="sudo"
-  $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends python3-matplotlib >/dev/null
-fi
+source scripts/apt_packages.sh
+/usr/bin/python3 -c "import matplotlib" 2>/dev/null || ensure_packages evaluate python3-matplotlib
 exec /usr/bin/python3 scripts/evaluate.py "$@"

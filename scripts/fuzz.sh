@@ -22,17 +22,8 @@ if ! [[ "$SECS" =~ ^[0-9]+$ ]] || ((SECS == 0)); then
 fi
 
 PACKAGES=(clang-14 libclang-rt-14-dev cmake ninja-build)
-missing=()
-for p in "${PACKAGES[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if ((${#missing[@]})); then
-  echo "fuzz: installing ${missing[*]}"
-  SUDO=""
-  [[ $(id -u) -eq 0 ]] || SUDO="sudo"
-  $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
-fi
+source scripts/apt_packages.sh
+ensure_packages fuzz "${PACKAGES[@]}"
 
 start=$(date +%s)
 # The same folder and configuration as scripts/sanitize.sh, so that the libraries built there are reused.

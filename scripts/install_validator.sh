@@ -11,12 +11,9 @@ cd "$(dirname "$0")/.."
 VERSION="2.0.0-dev.3.10"   # the newest release on npm (2024); bump deliberately, outputs are checked against it
 PREFIX="build/npm"
 
+source scripts/apt_packages.sh
 if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
-  echo "install_validator: installing nodejs npm"
-  SUDO=""
-  [[ $(id -u) -eq 0 ]] || SUDO="sudo"
-  $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends nodejs npm >/dev/null
+  ensure_packages install_validator nodejs npm
 fi
 
 installed=""
