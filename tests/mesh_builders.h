@@ -50,6 +50,15 @@ inline void addQuad(BlockMesh& m, glm::vec3 corner, glm::vec3 edgeU, glm::vec3 e
     }
 }
 
+// An L in one block that occludes itself: a 2 x 2 m floor (y = 0, x in [0, 2]) against a 1 m wall at
+// x = 0, each with its own half of the UV square.
+inline BlockMesh cornerBlock() {
+  BlockMesh m;
+  addQuad(m, {0, 0, -1}, {0, 0, 2}, {2, 0, 0}, {0.02f, 0.02f, 0.48f, 0.98f});
+  addQuad(m, {0, 0, -1}, {0, 1, 0}, {0, 0, 2}, {0.52f, 0.02f, 0.98f, 0.98f});
+  return m;
+}
+
 // A closed axis-aligned box [lo, hi]; inward = true makes every face look into the box. Faces get
 // the six cells of a 3 x 2 UV grid (with a margin), so no UVs overlap.
 inline void addBox(BlockMesh& m, glm::vec3 lo, glm::vec3 hi, bool inward) {

@@ -19,13 +19,7 @@ using namespace aobake::test;
 
 namespace {
 
-// A floor against a wall, in one block with clean UVs.
-void writeCornerBlock(const fs::path& p) {
-  BlockMesh m;
-  addQuad(m, {0, 0, -1}, {0, 0, 2}, {2, 0, 0}, {0.02f, 0.02f, 0.48f, 0.98f});
-  addQuad(m, {0, 0, -1}, {0, 1, 0}, {0, 0, 2}, {0.52f, 0.02f, 0.98f, 0.98f});
-  writeGlb(p, m);
-}
+void writeCornerBlock(const fs::path& p) { writeGlb(p, cornerBlock()); }
 
 size_t countFiles(const fs::path& d) {
   size_t n = 0;

@@ -25,13 +25,7 @@ using nlohmann::json;
 
 namespace {
 
-// An L of a floor and a wall in one block: it occludes itself.
-void writeCorner(const fs::path& p) {
-  BlockMesh m;
-  addQuad(m, {0, 0, -1}, {0, 0, 2}, {2, 0, 0}, {0.02f, 0.02f, 0.48f, 0.98f});
-  addQuad(m, {0, 0, -1}, {0, 1, 0}, {0, 0, 2}, {0.52f, 0.02f, 0.98f, 0.98f});
-  writeGlb(p, m);
-}
+void writeCorner(const fs::path& p) { writeGlb(p, cornerBlock()); }
 
 void writeLayout(const fs::path& p, const json& instances) {
   writeText(p, json({{"version", 1}, {"blocks", {{"corner", "baked/corner.bake.json"}}}, {"instances", instances}}).dump());
