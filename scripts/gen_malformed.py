@@ -143,21 +143,36 @@ def zip_compress(raw):
     return zlib.compress(bytes(t), 9)
 
 
-def exr(width, height, planes, attributes, compression=NO_COMPRESSION, version=2, data_window=None):
-    """planes: {channel: [width*height floats]}; attributes: list of (name, type, bytes) after the
-    required ones. Returns the file's bytes."""
-    names = sorted(planes)
-    dw = data_window or (0, 0, width - 1, height - 1)
-    head = [
+def exr_required_attrs(names, compression, data_window, width, height):
+    """The attributes every EXR header must have (OpenEXR file layout), in name order."""
+    return [
         exr_attr("channels", "chlist", chlist(names)),
         exr_attr("compression", "compression", bytes([compression])),
-        exr_attr("dataWindow", "box2i", box2i(*dw)),
+        exr_attr("dataWindow", "box2i", box2i(*data_window)),
         exr_attr("displayWindow", "box2i", box2i(0, 0, width - 1, height - 1)),
         exr_attr("lineOrder", "lineOrder", b"\0"),
         exr_attr("pixelAspectRatio", "float", f32(1.0)),
         exr_attr("screenWindowCenter", "v2f", f32(0, 0)),
         exr_attr("screenWindowWidth", "float", f32(1.0)),
     ]
+
+
+def exr_with_offsets(header, chunks):
+    """The file: header, the table of chunk offsets (uint64, absolute), then the chunks."""
+    offset = len(header) + 8 * len(chunks)
+    table = b""
+    for c in chunks:
+        table += struct.pack("<Q", offset)
+        offset += len(c)
+    return header + table + b"".join(chunks)
+
+
+def exr(width, height, planes, attributes, compression=NO_COMPRESSION, version=2, data_window=None):
+    """planes: {channel: [width*height floats]}; attributes: list of (name, type, bytes) after the
+    required ones. Returns the file's bytes."""
+    names = sorted(planes)
+    dw = data_window or (0, 0, width - 1, height - 1)
+    head = exr_required_attrs(names, compression, dw, width, height)
     head += [exr_attr(n, t, v) for n, t, v in attributes]
     header = struct.pack("<ii", 20000630, version) + b"".join(head) + b"\0"
     lines = 16 if compression == ZIP_COMPRESSION else 1
@@ -172,12 +187,7 @@ def exr(width, height, planes, attributes, compression=NO_COMPRESSION, version=2
             z = zip_compress(raw)
             data = z if len(z) < len(raw) else raw  # OpenEXR stores raw data when compression does not pay
         chunks.append(struct.pack("<ii", y0, len(data)) + data)
-    offset = len(header) + 8 * len(chunks)
-    table = b""
-    for c in chunks:
-        table += struct.pack("<Q", offset)
-        offset += len(c)
-    return header + table + b"".join(chunks)
+    return exr_with_offsets(header, chunks)
 
 
 def exr_tiled(width, height, planes, attributes, tile=(2, 2), level_mode=0, tile_size_field=None):
@@ -186,17 +196,8 @@ def exr_tiled(width, height, planes, attributes, tile=(2, 2), level_mode=0, tile
     names = sorted(planes)
     tx, ty = tile
     desc = struct.pack("<II", *(tile_size_field or tile)) + bytes([level_mode])
-    head = [
-        exr_attr("channels", "chlist", chlist(names)),
-        exr_attr("compression", "compression", bytes([NO_COMPRESSION])),
-        exr_attr("dataWindow", "box2i", box2i(0, 0, width - 1, height - 1)),
-        exr_attr("displayWindow", "box2i", box2i(0, 0, width - 1, height - 1)),
-        exr_attr("lineOrder", "lineOrder", b"\0"),
-        exr_attr("pixelAspectRatio", "float", f32(1.0)),
-        exr_attr("screenWindowCenter", "v2f", f32(0, 0)),
-        exr_attr("screenWindowWidth", "float", f32(1.0)),
-        exr_attr("tiles", "tiledesc", desc),
-    ] + [exr_attr(n, t, v) for n, t, v in attributes]
+    head = exr_required_attrs(names, NO_COMPRESSION, (0, 0, width - 1, height - 1), width, height) + [
+        exr_attr("tiles", "tiledesc", desc)] + [exr_attr(n, t, v) for n, t, v in attributes]
     header = struct.pack("<ii", 20000630, 2 | 0x200) + b"".join(head) + b"\0"
     chunks = []
     for dy in range((height + ty - 1) // ty):
@@ -206,12 +207,7 @@ def exr_tiled(width, height, planes, attributes, tile=(2, 2), level_mode=0, tile
                 for n in names:
                     data += f32(*planes[n][y * width + dx * tx:y * width + min(width, dx * tx + tx)])
             chunks.append(struct.pack("<5i", dx, dy, 0, 0, len(data)) + data)
-    offset = len(header) + 8 * len(chunks)
-    table = b""
-    for c in chunks:
-        table += struct.pack("<Q", offset)
-        offset += len(c)
-    return header + table + b"".join(chunks)
+    return exr_with_offsets(header, chunks)
 
 
 def v3i(*v):
