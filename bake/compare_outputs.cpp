@@ -6,6 +6,7 @@
 
 #include "bake/errors.h"
 #include "bake/map_compare.h"
+#include "formats/baked_block.h"
 #include "formats/bake_report.h"
 #include "formats/exr_io.h"
 #include "formats/file_util.h"
@@ -18,11 +19,9 @@ namespace aobake {
 namespace {
 
 std::vector<float> readMap(const fs::path& file, int& w, int& h) {
-  ExrImage img = readExr(file);
-  const std::vector<float>* Y = img.plane("Y");
-  if (!Y) throw InputError(pathString(file) + ": not an AO map (no channel Y)");
-  w = img.width, h = img.height;
-  return *Y;
+  AoMap m = readAoMap(file);
+  w = m.width, h = m.height;
+  return std::move(m.visibility);
 }
 
 std::vector<uint8_t> readMask(const fs::path& file, int w, int h) {

@@ -7,11 +7,6 @@
 #include <map>
 #include <memory>
 
-// stb_easy_font is a header of static functions; we use only its printer.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wunused-function"
-#include <stb_easy_font.h>
-#pragma GCC diagnostic pop
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -25,6 +20,7 @@
 #include "formats/exr_io.h"
 #include "formats/file_util.h"
 #include "formats/gltf_reader.h"
+#include "formats/baked_block.h"
 #include "formats/heatmap.h"
 #include "formats/layout.h"
 
@@ -340,26 +336,6 @@ namespace {
 
 constexpr int kLegendHeight = 30;
 
-// An RGB canvas with stb_easy_font text (its quads are axis-aligned; vertices 0 and 2 span each).
-struct Canvas {
-  int w, h;
-  std::vector<uint8_t>& px;
-  void set(int x, int y, const uint8_t c[3]) {
-    if (x < 0 || y < 0 || x >= w || y >= h) return;
-    std::memcpy(&px[(size_t(y) * w + x) * 3], c, 3);
-  }
-  void text(int x, int y, const std::string& s, int scale, const uint8_t c[3]) {
-    static thread_local char buffer[60000];
-    std::string copy = s;
-    int quads = stb_easy_font_print(0, 0, copy.data(), nullptr, buffer, sizeof buffer);
-    for (int q = 0; q < quads; ++q) {
-      const float* v = reinterpret_cast<const float*>(buffer + q * 64);
-      for (int yy = int(v[1] * scale); yy < int(v[9] * scale); ++yy)
-        for (int xx = int(v[0] * scale); xx < int(v[8] * scale); ++xx) set(x + xx, y + yy, c);
-    }
-  }
-};
-
 }  // namespace
 
 int comparisonLegendHeight() { return kLegendHeight; }
@@ -375,7 +351,7 @@ ComparisonImage composeComparison(const PreviewImage& L, const PreviewImage& R, 
   ComparisonImage out;
   out.width = 3 * W, out.height = H + kLegendHeight;
   out.rgb.assign(size_t(out.width) * out.height * 3, 24);
-  Canvas c{out.width, out.height, out.rgb};
+  RgbCanvas c{out.width, out.height, out.rgb};
   const uint8_t magenta[3] = {255, 0, 255}, white[3] = {230, 230, 230};
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
@@ -407,11 +383,7 @@ ComparisonImage composeComparison(const PreviewImage& L, const PreviewImage& R, 
   c.text(4, H + 8, leftLabel, scale, white);
   c.text(W + 4, H + 8, rightLabel, scale, white);
   const int bx = 2 * W + 4, bw = std::max(2, W - 8);
-  for (int x = 0; x < bw; ++x) {
-    uint8_t rgb[3];
-    heatColour(double(x) / (bw - 1), rgb);
-    for (int y = H + 3; y < H + 10; ++y) c.set(bx + x, y, rgb);
-  }
+  c.heatBar(bx, H + 3, bw, 7);
   char buf[96];
   std::snprintf(buf, sizeof buf, "|V left - V right|: 0 .. >= %.3g%s", heatScale,
                 out.mismatchedPixels ? "   magenta: geometry differs" : "");
@@ -482,19 +454,19 @@ class SceneLoader {
     const std::string key = pathString(fs::weakly_canonical(file));
     auto it = maps_.find(key);
     if (it != maps_.end()) return it->second;
-    mapBytes_ += size_t(resolution) * resolution * sizeof(float) * 2;  // the EXR plane and our copy
+    mapBytes_ += size_t(resolution) * resolution * sizeof(float);
     checkMemory(mapBytes_, "preview: reading the AO maps");
     std::error_code ec;
     if (!fs::is_regular_file(file, ec)) throw InputError(who + pathString(file) + ": AO map not found");
-    ExrImage img = readExr(file);
-    const std::vector<float>* Y = img.plane("Y");
-    if (!Y) throw InputError(who + pathString(file) + ": not an AO map (no channel Y)");
+    AoMap a;
+    try {
+      a = readAoMap(file);
+    } catch (const InputError& e) {
+      throw InputError(who + e.what());
+    }
     PreviewMap m;
-    m.width = img.width, m.height = img.height;
-    m.visibility = *Y;
-    for (size_t t = 0; t < m.visibility.size(); ++t)
-      if (!std::isfinite(m.visibility[t]))
-        throw InputError(who + pathString(file) + ": texel " + std::to_string(t) + " is not finite");
+    m.width = a.width, m.height = a.height;
+    m.visibility = std::move(a.visibility);
     scene_.maps.push_back(std::move(m));
     maps_.emplace(key, int(scene_.maps.size() - 1));
     return int(scene_.maps.size() - 1);

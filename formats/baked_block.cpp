@@ -13,6 +13,18 @@ namespace fs = std::filesystem;
 
 namespace aobake {
 
+AoMap readAoMap(const fs::path& file) {
+  ExrImage img = readExr(file);
+  AoMap m;
+  for (size_t c = 0; c < img.channels.size(); ++c)
+    if (img.channels[c] == "Y") m.visibility = std::move(img.planes[c]);
+  if (m.visibility.empty()) throw InputError(pathString(file) + ": not an AO map (no channel Y)");
+  m.width = img.width, m.height = img.height;
+  for (size_t t = 0; t < m.visibility.size(); ++t)
+    if (!std::isfinite(m.visibility[t])) throw InputError(pathString(file) + ": texel " + std::to_string(t) + " is not finite");
+  return m;
+}
+
 size_t bakedBlockBytes(const nlohmann::json& rep) {
   // A malformed report is refused later by readBakedBlock with a message; here it just estimates nothing.
   try {
@@ -52,18 +64,18 @@ BakedBlock readBakedBlock(const fs::path& report, bool needGrid, const std::stri
     b.hasGrid = out.contains("grid");
     if (needGrid && !b.hasGrid)
       throw InputError(where + ": the block was baked without a grid (--no-grid); the assembly needs every block's grid");
-    ExrImage ao = readExr(b.aoExr), p = readExr(pos), n = readExr(nrm);
+    AoMap ao = readAoMap(b.aoExr);
+    ExrImage p = readExr(pos), n = readExr(nrm);
     b.width = ao.width, b.height = ao.height;
     for (const ExrImage* img : {&p, &n})
       if (img->width != b.width || img->height != b.height)
         throw InputError(where + ": its maps have different sizes");
-    const auto* V = ao.plane("Y");
     const auto *pr = p.plane("R"), *pg = p.plane("G"), *pb = p.plane("B"), *pa = p.plane("A");
     const auto *nr = n.plane("R"), *ng = n.plane("G"), *nb = n.plane("B");
-    if (!V || !pr || !pg || !pb || !pa || !nr || !ng || !nb)
-      throw InputError(where + ": a map lacks its channels (Y; R, G, B, A)");
+    if (!pr || !pg || !pb || !pa || !nr || !ng || !nb)
+      throw InputError(where + ": a position or normal map lacks its channels (R, G, B, A)");
     const size_t N = size_t(b.width) * b.height;
-    b.visibility = *V;
+    b.visibility = std::move(ao.visibility);
     b.position.resize(N), b.normal.resize(N), b.covered.resize(N), b.surface.resize(N);
     for (size_t i = 0; i < N; ++i) {
       b.position[i] = glm::vec3((*pr)[i], (*pg)[i], (*pb)[i]);

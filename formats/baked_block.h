@@ -34,6 +34,15 @@ struct BakedBlock {
 // instance that uses it). Throws InputError naming the file.
 BakedBlock readBakedBlock(const std::filesystem::path& report, bool needGrid, const std::string& what);
 
+// An AO map file (a block's NAME.ao.exr or an instance's map): its visibility plane, channel Y.
+struct AoMap {
+  int width = 0, height = 0;
+  std::vector<float> visibility;
+};
+
+// Throws InputError naming the file when it has no channel Y or a texel that is not finite.
+AoMap readAoMap(const std::filesystem::path& file);
+
 // Bytes readBakedBlock will hold for a report (from its recorded resolution and grid), for the memory check.
 size_t bakedBlockBytes(const nlohmann::json& report);
 

@@ -623,11 +623,11 @@ double Reader::skinVertices(int node, int mesh, int prim, const glm::dmat4& worl
     const glm::dvec4 q = m * glm::dvec4(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2], 1.0);
     pos[3 * i] = q.x, pos[3 * i + 1] = q.y, pos[3 * i + 2] = q.z;
     const glm::dmat3 lin(m);
-    detSum += glm::determinant(lin);
+    const double det = glm::determinant(lin);
+    detSum += det;
     if (!nrm.empty()) {
       // The inverse transpose up to a positive factor: the cofactor matrix times the determinant's sign,
       // finite even where the blend is singular (a zero normal there is recomputed from the geometry).
-      const double det = glm::determinant(lin);
       const glm::dmat3 cof(glm::cross(lin[1], lin[2]), glm::cross(lin[2], lin[0]), glm::cross(lin[0], lin[1]));
       const glm::dvec3 n = double((det > 0) - (det < 0)) * cof * glm::dvec3(nrm[3 * i], nrm[3 * i + 1], nrm[3 * i + 2]);
       nrm[3 * i] = n.x, nrm[3 * i + 1] = n.y, nrm[3 * i + 2] = n.z;

@@ -17,31 +17,31 @@ void heatColour(double t, uint8_t rgb[3]) {
   rgb[0] = uint8_t(std::lround(r * 255)), rgb[1] = uint8_t(std::lround(g * 255)), rgb[2] = uint8_t(std::lround(b * 255));
 }
 
-namespace {
+void RgbCanvas::set(int x, int y, const uint8_t c[3]) {
+  if (x < 0 || y < 0 || x >= w || y >= h) return;
+  std::memcpy(&px[(size_t(y) * w + x) * 3], c, 3);
+}
 
-struct Canvas {
-  int w, h;
-  std::vector<uint8_t> px;
-  Canvas(int w_, int h_, uint8_t grey) : w(w_), h(h_), px(size_t(w_) * h_ * 3, grey) {}
-  void set(int x, int y, const uint8_t c[3]) {
-    if (x < 0 || y < 0 || x >= w || y >= h) return;
-    std::memcpy(&px[(size_t(y) * w + x) * 3], c, 3);
+void RgbCanvas::text(int x, int y, const std::string& s, int scale, const uint8_t c[3]) {
+  static thread_local char buffer[99999];
+  std::string copy = s;
+  int quads = stb_easy_font_print(0, 0, copy.data(), nullptr, buffer, sizeof buffer);
+  for (int q = 0; q < quads; ++q) {
+    // stb_easy_font's quads are axis-aligned: vertices 0 and 2 (16 bytes each) span each one.
+    const float* v = reinterpret_cast<const float*>(buffer + q * 64);
+    float x0 = v[0], y0 = v[1], x1 = v[8], y1 = v[9];
+    for (int yy = int(y0 * scale); yy < int(y1 * scale); ++yy)
+      for (int xx = int(x0 * scale); xx < int(x1 * scale); ++xx) set(x + xx, y + yy, c);
   }
-  // Text with stb_easy_font (its quads are axis-aligned), scaled by s.
-  void text(int x, int y, const std::string& s, int scale, const uint8_t c[3]) {
-    static char buffer[99999];
-    std::string copy = s;
-    int quads = stb_easy_font_print(0, 0, copy.data(), nullptr, buffer, sizeof buffer);
-    for (int q = 0; q < quads; ++q) {
-      const float* v = reinterpret_cast<const float*>(buffer + q * 64);
-      float x0 = v[0], y0 = v[1], x1 = v[8], y1 = v[9];  // vertices 0 and 2 (16 bytes each)
-      for (int yy = int(y0 * scale); yy < int(y1 * scale); ++yy)
-        for (int xx = int(x0 * scale); xx < int(x1 * scale); ++xx) set(x + xx, y + yy, c);
-    }
-  }
-};
+}
 
-}  // namespace
+void RgbCanvas::heatBar(int x, int y, int width, int height) {
+  for (int i = 0; i < width; ++i) {
+    uint8_t rgb[3];
+    heatColour(width > 1 ? double(i) / (width - 1) : 0.0, rgb);
+    for (int j = y; j < y + height; ++j) set(x + i, j, rgb);
+  }
+}
 
 void writeHeatmap(const std::filesystem::path& target, const std::vector<HeatTile>& tiles, double scaleMax,
                   const std::string& title, int tileSize) {
@@ -50,7 +50,8 @@ void writeHeatmap(const std::filesystem::path& target, const std::vector<HeatTil
   const int rows = (n + cols - 1) / cols;
   const int labelH = tiles.size() > 1 ? 14 : 0, pad = 6, legendH = 56;
   const int W = std::max(360, cols * (tileSize + pad) + pad), H = rows * (tileSize + labelH + pad) + pad + legendH;
-  Canvas c(W, H, 24);
+  std::vector<uint8_t> px(size_t(W) * H * 3, 24);
+  RgbCanvas c{W, H, px};
   const uint8_t outside[3] = {40, 44, 60}, white[3] = {230, 230, 230};
   for (size_t t = 0; t < tiles.size(); ++t) {
     const HeatTile& tile = tiles[t];
@@ -77,11 +78,7 @@ void writeHeatmap(const std::filesystem::path& target, const std::vector<HeatTil
   // Legend: title, colour bar, ticks.
   const int ly = H - legendH + 4, bx = pad + 4, bw = W - 2 * pad - 8;
   c.text(bx, ly, title, 2, white);
-  for (int x = 0; x < bw; ++x) {
-    uint8_t rgb[3];
-    heatColour(double(x) / (bw - 1), rgb);
-    for (int y = ly + 18; y < ly + 30; ++y) c.set(bx + x, y, rgb);
-  }
+  c.heatBar(bx, ly + 18, bw, 12);
   char buf[64];
   for (int k = 0; k <= 4; ++k) {
     double v = scaleMax * k / 4;
@@ -89,7 +86,7 @@ void writeHeatmap(const std::filesystem::path& target, const std::vector<HeatTil
     int x = bx + int((bw - 1) * k / 4.0) - (k == 4 ? 40 : k ? 10 : 0);
     c.text(x, ly + 34, buf, 2, white);
   }
-  writePng8Rgb(target, W, H, c.px);
+  writePng8Rgb(target, W, H, px);
 }
 
 }  // namespace aobake

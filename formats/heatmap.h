@@ -24,4 +24,16 @@ void writeHeatmap(const std::filesystem::path& target, const std::vector<HeatTil
 // The colour of a normalized error t in [0, 1] (sRGB bytes).
 void heatColour(double t, uint8_t rgb[3]);
 
+// Drawing into an 8-bit RGB image of w x h pixels (px: w*h*3 bytes, row-major); out-of-range pixels are
+// ignored. Shared by the heat maps and the preview's comparison legend.
+struct RgbCanvas {
+  int w, h;
+  std::vector<uint8_t>& px;
+  void set(int x, int y, const uint8_t c[3]);
+  // stb_easy_font text with its top-left at (x, y), each font pixel drawn as scale x scale pixels.
+  void text(int x, int y, const std::string& s, int scale, const uint8_t c[3]);
+  // A colour bar of heatColour from 0 (left) to 1 (right).
+  void heatBar(int x, int y, int width, int height);
+};
+
 }  // namespace aobake
