@@ -227,7 +227,8 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
   if (!unusable.empty()) {
     // Generated UVs are clean except where a mesh placed by several nodes shares its charts (warned by the unwrap).
     if (!o.allowOverlap && !o.unwrap) throw InputError(pathString(input) + ": " + unusable);
-    warn(pathString(input) + ": " + unusable + "; baking anyway (--allow-overlap)", warnings);
+    warn(pathString(input) + ": " + unusable + (o.allowOverlap ? "; baking anyway (--allow-overlap)" : "; baking the generated set anyway"),
+         warnings);
   }
   if (texels.coveredTexels == 0)
     throw InputError(pathString(input) + ": " + uvName + " covers no texel of the map (all UV triangles have zero "
@@ -326,6 +327,8 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
     writePng16Grey(outDir / fs::u8path(name + ".ao.png"), W, H, V);
     outputs["aoPng"] = name + ".ao.png";
   }
+  // With --unwrap the maps are laid out on the UV copy: it is an output too (an up-to-date bake needs it).
+  if (o.unwrap) outputs["unwrapped"] = name + ".unwrapped.glb";
   writeExr(outDir / fs::u8path(name + ".position.exr"), rgbaImage(P, "block-space position (m); A = coverage"));
   outputs["position"] = name + ".position.exr";
   writeExr(outDir / fs::u8path(name + ".normal.exr"), rgbaImage(Nm, "block-space unit shading normal; A = coverage"));

@@ -56,9 +56,10 @@ std::string pathString(const fs::path& p) {
 }
 
 bool isInsideFolder(const fs::path& dir, const fs::path& p) {
-  std::error_code ec;
-  const fs::path a = fs::weakly_canonical(dir, ec);
-  const fs::path b = fs::weakly_canonical(p, ec);
+  std::error_code ea, eb;
+  const fs::path a = fs::weakly_canonical(dir.empty() ? fs::path(".") : dir, ea);
+  const fs::path b = fs::weakly_canonical(p, eb);
+  if (ea || eb) return false;  // unresolvable: not known to be inside
   auto ai = a.begin(), bi = b.begin();
   for (; ai != a.end(); ++ai, ++bi) {
     if (ai->empty()) continue;  // a trailing separator
@@ -139,7 +140,9 @@ size_t removeStaleTemporaries(const fs::path& dir) {
     std::smatch m;
     const std::string name = e.path().filename().string();
     if (!std::regex_match(name, m, pattern)) continue;
-    pid_t pid = pid_t(std::stol(m[1].str()));
+    const std::string digits = m[1].str();
+    if (digits.size() > 9) continue;  // not a pid this machine makes (std::stol would throw)
+    pid_t pid = pid_t(std::stol(digits));
     if (pid == ::getpid() || (::kill(pid, 0) == 0 || errno == EPERM)) continue;  // still running
     if (fs::remove(e.path(), ec)) ++removed;
   }

@@ -15,7 +15,8 @@ std::vector<uint8_t> readFileBytes(const std::filesystem::path& p);
 std::string pathString(const std::filesystem::path& p);  // UTF-8
 
 // Whether `p` names `dir` or something below it, after resolving "." , ".." and symbolic links of the
-// parts that exist (how glTF readers and writers keep URIs inside the input folder).
+// parts that exist (how glTF readers and writers keep URIs inside the input folder). An empty `dir` is
+// the working folder; a path that cannot be resolved is not inside.
 bool isInsideFolder(const std::filesystem::path& dir, const std::filesystem::path& p);
 
 // 128-bit XXH3 of the concatenated files' bytes, as 32 hex digits.

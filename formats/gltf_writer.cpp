@@ -17,21 +17,24 @@ namespace aobake {
 std::vector<uint8_t> makeGlb(const std::string& jsonText, const std::vector<uint8_t>& bin) {
   std::string j = jsonText;
   while (j.size() % 4) j += ' ';
-  std::vector<uint8_t> b = bin;
-  while (b.size() % 4) b.push_back(0);
+  const size_t binPadded = (bin.size() + 3) / 4 * 4;
+  // GLB lengths are 32-bit (glTF 2.0 section 4.4): header, chunk headers and padded chunks must fit.
+  const uint64_t total = 12 + 8 + uint64_t(j.size()) + (bin.empty() ? 0 : 8 + uint64_t(binPadded));
+  if (total > 0xFFFFFFFFu) throw OutputError("a GLB of " + std::to_string(total >> 20) + " MiB exceeds the format's 4 GiB");
   std::vector<uint8_t> out;
+  out.reserve(size_t(total));
   auto u32 = [&](uint32_t v) {
     uint8_t x[4];
     std::memcpy(x, &v, 4);
     out.insert(out.end(), x, x + 4);
   };
-  uint32_t total = 12 + 8 + uint32_t(j.size()) + (b.empty() ? 0 : 8 + uint32_t(b.size()));
-  u32(0x46546C67u), u32(2), u32(total);
+  u32(0x46546C67u), u32(2), u32(uint32_t(total));
   u32(uint32_t(j.size())), u32(0x4E4F534Au);
   out.insert(out.end(), j.begin(), j.end());
-  if (!b.empty()) {
-    u32(uint32_t(b.size())), u32(0x004E4942u);
-    out.insert(out.end(), b.begin(), b.end());
+  if (!bin.empty()) {
+    u32(uint32_t(binPadded)), u32(0x004E4942u);
+    out.insert(out.end(), bin.begin(), bin.end());
+    out.resize(out.size() + binPadded - bin.size(), 0);
   }
   return out;
 }

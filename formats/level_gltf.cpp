@@ -89,14 +89,18 @@ fs::path absoluteNormal(const fs::path& p) {
 }
 
 // "png", "jpeg" or "" from the file's signature (PNG spec 5.2; JPEG SOI marker + next marker's 0xFF).
+std::string imageKind(const unsigned char* b, size_t n) {
+  const unsigned char png[8] = {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A};
+  if (n >= 8 && std::memcmp(b, png, 8) == 0) return "png";
+  if (n >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF) return "jpeg";
+  return "";
+}
+
 std::string imageKind(const fs::path& file) {
   std::ifstream f(file, std::ios::binary);
   unsigned char b[8] = {};
   f.read(reinterpret_cast<char*>(b), 8);
-  const unsigned char png[8] = {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A};
-  if (f.gcount() == 8 && std::memcmp(b, png, 8) == 0) return "png";
-  if (f.gcount() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF) return "jpeg";
-  return "";
+  return imageKind(b, size_t(f.gcount()));
 }
 
 // tinygltf filesystem callbacks: plain reads, no shell expansion of paths (tinygltf's default expands
@@ -504,10 +508,15 @@ int BlockImporter::image(int i) {
       std::error_code ec;
       const bool exists = fs::is_regular_file(p, ec);
       // A .glb embeds the image when its type is known (a bufferView image needs a mimeType).
-      std::string mime = out.value("mimeType", "");
-      if (exists && mime.empty() && !imageKind(p).empty()) mime = "image/" + imageKind(p);
-      if (level_.embed && exists && !mime.empty()) {
-        out["bufferView"] = level_.embedBytes(readFileBytes(p));
+      std::vector<uint8_t> bytes;
+      std::string mime;
+      if (level_.embed && exists) {
+        bytes = readFileBytes(p);
+        mime = out.value("mimeType", "");
+        if (mime.empty() && !imageKind(bytes.data(), bytes.size()).empty()) mime = "image/" + imageKind(bytes.data(), bytes.size());
+      }
+      if (!mime.empty()) {
+        out["bufferView"] = level_.embedBytes(bytes);
         out["mimeType"] = mime;
       } else {
         if (!exists)
@@ -941,11 +950,14 @@ LevelGltfReport writeLevelGltf(const fs::path& target, const std::vector<LevelGl
     });
   };
   if (level.embed) {
-    // GLB lengths are 32-bit (glTF 2.0 section 4.4.2): header, two chunk headers, JSON and BIN.
-    if (uint64_t(level.bin.size()) + text.size() + 28 + 8 > uint64_t(0xFFFFFFFFu))
-      throw OutputError(pathString(target) + ": " + std::to_string(level.bin.size() >> 20) +
-                        " MiB of geometry and maps exceed a GLB's 4 GiB; write level.gltf (--gltf) instead");
-    writeBytes(target, makeGlb(text, level.bin));
+    std::vector<uint8_t> glb;
+    try {
+      glb = makeGlb(text, level.bin);
+    } catch (const OutputError& e) {
+      throw OutputError(pathString(target) + ": " + e.what() + "; write level.gltf (--gltf) instead");
+    }
+    level.bin = {};  // its bytes are in the GLB now
+    writeBytes(target, glb);
   } else {
     writeBytes(binPath, level.bin);
     writeTextAtomically(target, text);

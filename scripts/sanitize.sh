@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds aobake with AddressSanitizer and UndefinedBehaviorSanitizer (clang-14) in build-asan/ and runs the
-# unit tests there (the tests that exercise the library in-process; the command-line end-to-end tests run
-# in the Release build of scripts/test.sh). The same folder holds the libFuzzer targets (scripts/fuzz.sh).
+# unit tests there: the tests that exercise the library in-process, and test_malformed, which also runs
+# the sanitized aobake command on every malformed input (the other command-line tests run in the Release
+# build of scripts/test.sh). The same folder holds the libFuzzer targets (scripts/fuzz.sh).
 # Installs clang-14 and libclang-rt-14-dev when they are missing. Run after scripts/setup.sh.
 # Usage: scripts/sanitize.sh
 set -euo pipefail
@@ -14,7 +15,7 @@ UNIT=(test_tclip test_texel_raster test_map_bake test_gltf_reader test_grid test
       test_stiff_cases test_samples test_unwrap test_level_gltf test_malformed)
 cmake --build build-asan -j"$(nproc)" --target aobake "${UNIT[@]}"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-# The test executables, two at a time; a failing one prints its log.
+# The test executables, one per core at a time; a failing one prints its log.
 start=$SECONDS
 printf '%s\n' "${UNIT[@]}" | xargs -P "$(nproc)" -I{} bash -c \
   'if build-asan/tests/{} --gtest_brief=1 > build-asan/{}.log 2>&1; then echo "sanitize: {} passed"; else

@@ -186,6 +186,13 @@ TEST(CliBake, PaletteUvsFailWithoutUnwrapAndBakeWithIt) {
     // Up to date the second time, although the copy is regenerated only when needed.
     RunResult again = runAobake("bake " + q(kenney / piece) + " -o " + q(d / "out") + " --resolution 64 --samples 8 --grid 4 --grid-samples 16 --unwrap");
     EXPECT_NE(again.err.find("up to date"), std::string::npos) << again.err;
+    EXPECT_EQ(rep["outputs"]["unwrapped"], stem + ".unwrapped.glb");
+    // Without the copy (which the maps are laid out on) the bake is not up to date.
+    fs::remove(d / "out" / (stem + ".unwrapped.glb"));
+    RunResult rebake = runAobake("bake " + q(kenney / piece) + " -o " + q(d / "out") + " --resolution 64 --samples 8 --grid 4 --grid-samples 16 --unwrap");
+    ASSERT_EQ(rebake.code, 0) << rebake.err;
+    EXPECT_EQ(rebake.err.find("up to date"), std::string::npos) << rebake.err;
+    EXPECT_TRUE(fs::exists(d / "out" / (stem + ".unwrapped.glb")));
   }
 }
 

@@ -44,10 +44,12 @@ pid_t spawnBake(const std::vector<std::string>& args, const fs::path& log) {
   return pid;
 }
 
+// The exit code of a process that exited, or -signal for one a signal killed (so that a bake that died
+// of SIGINT's default action is not mistaken for one that handled it and exited with 130).
 int waitExit(pid_t pid) {
   int status = 0;
   waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
 }
 
 // A few blocks that take a second or two to bake.
@@ -129,23 +131,16 @@ TEST(Interrupt, SigkillMidWriteNeverLeavesAnIncompleteOutput) {
   auto t0 = std::chrono::steady_clock::now();
   ASSERT_EQ(waitExit(spawnBake(args, d / "full.log")), 0);
   double full = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  int passed = 0;
   for (int k = 0; k < 20; ++k) {
     pid_t pid = spawnBake(args, d / "kill.log");
     std::this_thread::sleep_for(std::chrono::microseconds(int64_t(1e6 * full * (k + 0.5) / 20.0)));
     kill(pid, SIGKILL);
     waitExit(pid);
-    bool ok = true;
-    {
-      SCOPED_TRACE("kill " + std::to_string(k));
-      expectOutputsValid(d / "out");
-      ok = !::testing::Test::HasFailure();
-    }
-    passed += ok;
+    SCOPED_TRACE("kill " + std::to_string(k));
+    expectOutputsValid(d / "out");
   }
-  EXPECT_EQ(passed, 20);
   // The next run cleans up the temporaries the killed ones could not.
   ASSERT_EQ(waitExit(spawnBake(args, d / "last.log")), 0);
   for (const auto& e : fs::directory_iterator(d / "out")) EXPECT_FALSE(isTemporary(e.path())) << e.path();
-  std::printf("kill test: a full run takes %.2f s; 20 kills spread over it, %d of 20 left only valid outputs\n", full, passed);
+  std::printf("kill test: a full run takes %.2f s; 20 kills spread over it\n", full);
 }

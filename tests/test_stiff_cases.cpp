@@ -212,15 +212,12 @@ TEST(Stiff, OneByOneMapBakes) {
 }
 
 TEST(Stiff, HugeMapsAreCheckedUpFront) {
-  // 8192 x 8192 with 4 x 4 supersampling needs far more than the 1 GiB allowed here: a clear error, exit 3,
-  // before anything is allocated or written.
+  // 8192 x 8192 needs far more than the 1 GiB allowed here: a clear error, exit 3, before anything is
+  // allocated or written. (The limit is set so that the test does not depend on the machine's memory.)
   fs::path d = scratchDir("stiff-8192");
   BlockMesh m;
   addQuad(m, {0, 0, 0}, {0, 0, 1}, {1, 0, 0});
   writeGlb(d / "quad.glb", m);
-  RunResult r = runAobake("bake " + q(d / "quad.glb") + " -o " + q(d / "out") + " --resolution 8192 --ss 4 -q");
-  if (r.code == 0) GTEST_SKIP() << "this machine has the memory for it";
-  EXPECT_EQ(r.code, 3) << r.err;
   std::string cmd = "AOBAKE_MEMORY_LIMIT=1G '" + std::string(AOBAKE_BINARY) + "' bake " + q(d / "quad.glb") + " -o " +
                     q(d / "out3") + " --resolution 8192 -q 2> " + q(d / "err.txt");
   int status = std::system(cmd.c_str());
