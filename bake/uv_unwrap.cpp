@@ -538,7 +538,7 @@ inline dvec2 turned(const ChartRaster& cr, const dvec2& uv, int r) {
 
 // The footprint after r quarter turns, dilated by G texels (Chebyshev) and trimmed to its extent.
 Footprint footprint(const ChartRaster& cr, int r, int G) {
-  const int gw = (r % 2) ? cr.gh : cr.gw, gh = (r % 2) ? cr.gw : cr.gh;
+  const int gw = (r % 2) ? cr.gh : cr.gw;
   std::vector<int> top0(size_t(gw), INT_MAX), bot0(size_t(gw), INT_MIN);
   for (int c = 0; c < gw; ++c) {
     int t = INT_MAX, b = INT_MIN;
@@ -563,7 +563,6 @@ Footprint footprint(const ChartRaster& cr, int r, int G) {
     if (t == INT_MAX) continue;
     top0[c] = t, bot0[c] = b;
   }
-  (void)gh;
   Footprint f;
   std::vector<int> top(size_t(gw), INT_MAX), bot(size_t(gw), INT_MIN);
   for (int col = 0; col < gw; ++col) {
@@ -600,7 +599,7 @@ struct Placement {
 
 // Skyline packing at scale s; false when a chart does not fit. lowestTop: a chart goes where its top
 // edge is lowest (then its bottom), else where its bottom edge is lowest (then its top).
-bool pack(const std::vector<Chart>& charts, const Faces& fs, const std::vector<uint32_t>& order, bool lowestTop,
+bool pack(const std::vector<Chart>& charts, const std::vector<uint32_t>& order, bool lowestTop,
           double s, int R, int G, double o, std::vector<Placement>& out) {
   out.assign(charts.size(), Placement{});
   std::vector<int> sky(size_t(R), 0);
@@ -721,7 +720,7 @@ MeshUnwrap unwrapMesh(const BlockMesh& mesh, const UnwrapOptions& opt, const std
   const double sHi = std::min(double(R) / std::sqrt(totalArea), std::max(1e-30, (R - 2.0 * G - 4.0) / std::max(maxSide, 1e-300)));
   std::vector<Placement> place, trial;
   auto tryPack = [&](const Heuristic& h, double scale, std::vector<Placement>& p) {
-    return pack(charts, fs, *h.order, h.lowestTop, scale, R, G, o, p);
+    return pack(charts, *h.order, h.lowestTop, scale, R, G, o, p);
   };
   double s = sHi, sFail = 0;
   bool fits = tryPack(heuristics[0], s, place);
@@ -780,17 +779,17 @@ MeshUnwrap unwrapMesh(const BlockMesh& mesh, const UnwrapOptions& opt, const std
 
   // Quality: stretch and a rasterization of the new layout.
   double sumUv = 0, sum3d = 0;
+  std::vector<double> uvArea(fs.size());
   for (uint32_t f = 0; f < fs.size(); ++f) {
     uint32_t t = fs.meshTri[f];
-    sumUv += 0.5 * triArea2(out.cornerUv[3 * t], out.cornerUv[3 * t + 1], out.cornerUv[3 * t + 2]);
+    uvArea[f] = 0.5 * triArea2(out.cornerUv[3 * t], out.cornerUv[3 * t + 1], out.cornerUv[3 * t + 2]);
+    sumUv += uvArea[f];
     sum3d += fs.A[f];
   }
   const double ratio = sumUv / sum3d;
   double wsum = 0, maxS = 0;
   for (uint32_t f = 0; f < fs.size(); ++f) {
-    uint32_t t = fs.meshTri[f];
-    double a = 0.5 * triArea2(out.cornerUv[3 * t], out.cornerUv[3 * t + 1], out.cornerUv[3 * t + 2]);
-    double st = a / (fs.A[f] * ratio);
+    double st = uvArea[f] / (fs.A[f] * ratio);
     double m = st > 0 ? std::max(st, 1.0 / st) : INFINITY;
     wsum += fs.A[f] * m;
     maxS = std::max(maxS, m);

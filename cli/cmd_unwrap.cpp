@@ -1,15 +1,14 @@
 // `aobake unwrap IN -o OUT.glb`: lightmap UVs for a block whose own UVs cannot carry an AO map
 // (bake/uv_unwrap.h), written as a new TEXCOORD set into a copy of the block; prints the quality report.
-#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 
 #include "bake/errors.h"
-#include "bake/gutter.h"
 #include "bake/uv_unwrap.h"
 #include "cli/commands.h"
 #include "formats/file_util.h"
+#include "formats/level_gltf.h"
 
 namespace fs = std::filesystem;
 
@@ -29,9 +28,7 @@ int runUnwrap(const UnwrapArgs& a, const Context&) {
   if (!(a.opt.chartAngleDegrees > 0 && a.opt.chartAngleDegrees < 90)) throw UsageError("--angle must be in (0, 90)");
   if (a.opt.uvOut < -1) throw UsageError("--uv-out must be >= 0");
   fs::path out = fs::u8path(a.output);
-  std::string ext = out.extension().string();
-  for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  if (ext != ".glb") throw UsageError("-o must name a .glb file (the copy is always written as GLB)");
+  if (!isGlbTarget(out)) throw UsageError("-o must name a .glb file (the copy is always written as GLB)");
   UnwrapResult r = unwrapGltf(fs::u8path(a.input), out, a.opt);
   if (a.json) {
     std::printf("%s\n", unwrapReportJson(r.report).c_str());

@@ -55,6 +55,38 @@ std::string pathString(const fs::path& p) {
   return std::string(u8.begin(), u8.end());
 }
 
+std::string percentDecode(const std::string& s) {
+  auto hex = [](char c) -> int {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+    return -1;
+  };
+  std::string out;
+  for (size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '%' && i + 2 < s.size() && hex(s[i + 1]) >= 0 && hex(s[i + 2]) >= 0) {
+      out += char(hex(s[i + 1]) * 16 + hex(s[i + 2]));
+      i += 2;
+    } else {
+      out += s[i];
+    }
+  }
+  return out;
+}
+
+std::string fileUriReference(const fs::path& relative) {
+  static const char* hex = "0123456789ABCDEF";
+  std::u8string u = relative.generic_u8string();
+  std::string out;
+  for (char8_t ch : u) {
+    unsigned char c = static_cast<unsigned char>(ch);
+    if (std::isalnum(c) && c < 0x80) out += char(c);
+    else if (c == '-' || c == '.' || c == '_' || c == '~' || c == '/') out += char(c);
+    else out += '%', out += hex[c >> 4], out += hex[c & 15];
+  }
+  return out;
+}
+
 bool isInsideFolder(const fs::path& dir, const fs::path& p) {
   std::error_code ea, eb;
   const fs::path a = fs::weakly_canonical(dir.empty() ? fs::path(".") : dir, ea);

@@ -14,6 +14,13 @@ namespace aobake {
 std::vector<uint8_t> readFileBytes(const std::filesystem::path& p);
 std::string pathString(const std::filesystem::path& p);  // UTF-8
 
+// URI references to files (RFC 3986), as glTF's uri members hold them.
+// A relative file path as a URI reference: '/' separators, every byte outside the unreserved set
+// (ALPHA DIGIT - . _ ~) percent-encoded as UTF-8 ("maps/säule 1.png" -> "maps/s%C3%A4ule%201.png").
+std::string fileUriReference(const std::filesystem::path& relative);
+// The bytes a URI's %XX escapes stand for (invalid escapes are kept as they are).
+std::string percentDecode(const std::string& s);
+
 // Whether `p` names `dir` or something below it, after resolving "." , ".." and symbolic links of the
 // parts that exist (how glTF readers and writers keep URIs inside the input folder). An empty `dir` is
 // the working folder; a path that cannot be resolved is not inside.

@@ -38,38 +38,6 @@ int typeComponents(const std::string& t) {
   return 0;  // matrices are never vertex attributes we can copy element by element
 }
 
-std::string percentDecode(const std::string& s) {
-  std::string out;
-  for (size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '%' && i + 2 < s.size()) {
-      auto hex = [](char c) -> int {
-        if (c >= '0' && c <= '9') return c - '0';
-        if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-        if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-        return -1;
-      };
-      int h = hex(s[i + 1]), l = hex(s[i + 2]);
-      if (h >= 0 && l >= 0) {
-        out += char(h * 16 + l);
-        i += 2;
-        continue;
-      }
-    }
-    out += s[i];
-  }
-  return out;
-}
-
-std::string percentEncodePath(const std::string& s) {
-  static const char* hexd = "0123456789ABCDEF";
-  std::string out;
-  for (unsigned char c : s) {
-    if (std::isalnum(c) || c == '-' || c == '.' || c == '_' || c == '~' || c == '/') out += char(c);
-    else out += '%', out += hexd[c >> 4], out += hexd[c & 15];
-  }
-  return out;
-}
-
 std::vector<uint8_t> base64Decode(const std::string& s, bool& ok) {
   auto val = [](char c) -> int {
     if (c >= 'A' && c <= 'Z') return c - 'A';
@@ -566,9 +534,7 @@ GltfUvWriteStats GltfUvWriter::write(const fs::path& outGlb, const std::vector<P
         if (uri.rfind("data:", 0) == 0 || uri.find("://") != std::string::npos || uri.empty() || uri[0] == '/') continue;
         fs::path abs = (inDir / fs::u8path(percentDecode(uri))).lexically_normal();
         fs::path rel = abs.lexically_relative(outDir);
-        const std::u8string u8 = (rel.empty() ? abs : rel).generic_u8string();
-        std::string s(u8.begin(), u8.end());
-        img["uri"] = percentEncodePath(s);
+        img["uri"] = fileUriReference(rel.empty() ? abs : rel);
       }
   }
 

@@ -13,7 +13,7 @@
 //     original vertices keep their indices (with the UV of their first corner) and the extra copies are
 //     appended; every attribute of the primitive (and of its morph targets) gets a new accessor holding
 //     the original elements' bytes per new vertex (same componentType, type, normalized, min and max), and
-//     new indices (unsigned short, or unsigned int past 65534 vertices) replace the old ones; strips and
+//     new indices (unsigned short, or unsigned int past 65535 vertices) replace the old ones; strips and
 //     fans become TRIANGLES (mode 4). Zero-area triangles the reader skipped are kept.
 // Buffers: all buffers (the GLB's BIN chunk, data URIs, external files) are concatenated into the
 // output's single BIN chunk (each starting on a 16-byte boundary) and the bufferViews re-pointed; a file

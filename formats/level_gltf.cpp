@@ -52,25 +52,6 @@ constexpr double kOrthogonalTolerance = 1e-7;
 // Node hierarchies are copied recursively; a deeper one is refused rather than overflowing the stack.
 constexpr int kMaxNodeDepth = 1000;
 
-std::string percentDecode(const std::string& s) {
-  auto hex = [](char c) -> int {
-    if (c >= '0' && c <= '9') return c - '0';
-    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-    return -1;
-  };
-  std::string out;
-  for (size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '%' && i + 2 < s.size() && hex(s[i + 1]) >= 0 && hex(s[i + 2]) >= 0) {
-      out += char(hex(s[i + 1]) * 16 + hex(s[i + 2]));
-      i += 2;
-    } else {
-      out += s[i];
-    }
-  }
-  return out;
-}
-
 // RFC 3986 section 3.1: scheme = ALPHA *( ALPHA / DIGIT / "+" / "-" / "." ), followed by ':'.
 bool hasScheme(const std::string& uri) {
   if (uri.empty() || !std::isalpha(static_cast<unsigned char>(uri[0]))) return false;
@@ -766,19 +747,6 @@ bool isGlbTarget(const fs::path& target) {
   std::string ext = pathString(target.extension());
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   return ext == ".glb";
-}
-
-std::string fileUriReference(const fs::path& relative) {
-  static const char* hex = "0123456789ABCDEF";
-  std::u8string u = relative.generic_u8string();
-  std::string out;
-  for (char8_t ch : u) {
-    unsigned char c = static_cast<unsigned char>(ch);
-    if (std::isalnum(c) && c < 0x80) out += char(c);
-    else if (c == '-' || c == '.' || c == '_' || c == '~' || c == '/') out += char(c);
-    else out += '%', out += hex[c >> 4], out += hex[c & 15];
-  }
-  return out;
 }
 
 LevelGltfReport writeLevelGltf(const fs::path& target, const std::vector<LevelGltfBlock>& blocks,

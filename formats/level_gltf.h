@@ -22,6 +22,8 @@
 
 #include <glm/glm.hpp>
 
+#include "formats/file_util.h"  // fileUriReference
+
 namespace aobake {
 
 struct LevelGltfBlock {
@@ -71,8 +73,5 @@ LevelGltfReport writeLevelGltf(const std::filesystem::path& target, const std::v
 // Whether writeLevelGltf writes `target` as a GLB (its extension is .glb, any case).
 bool isGlbTarget(const std::filesystem::path& target);
 
-// A relative file path as a URI reference (RFC 3986): '/' separators, every byte outside the unreserved
-// set (ALPHA DIGIT - . _ ~) percent-encoded as UTF-8 ("maps/säule 1.png" -> "maps/s%C3%A4ule%201.png").
-std::string fileUriReference(const std::filesystem::path& relative);
 
 }  // namespace aobake

@@ -326,7 +326,11 @@ json validate(const fs::path& file) {
 
 void expectValid(const fs::path& file) {
   json r = validate(file);
-  if (r.is_null()) return;
+  if (r.is_null()) {
+    std::printf("note: the glTF validator is not installed (scripts/install_validator.sh); %s not validated\n",
+                file.filename().string().c_str());
+    return;
+  }
   std::string issues;
   for (const auto& m : r["issues"])
     if (m["severity"].get<int>() <= 1) issues += " " + m["code"].get<std::string>() + " at " + m["pointer"].get<std::string>();
@@ -515,7 +519,9 @@ TEST(Unwrap, GeneratedBlocks) {
     fs::path in = writeBlock(dir, g.name, g.mesh);
     UnwrapReport r = unwrapAndCheck(in, dir, g.name, g.withUv, g.boxLike);
     printFigures(g.name, r);
-    EXPECT_LE(r.maxStretch, 2.5) << g.name;
+    // Charts are scaled to their 3D area and packed at one scale, so a triangle's stretch is its stretch in
+    // its chart: at most maxChartStretch (2; planar charts 1), up to float rounding of the stored UVs.
+    EXPECT_LE(r.maxStretch, UnwrapOptions{}.maxChartStretch * (1 + 1e-3)) << g.name;
     if (g.name == "box" || g.name == "lwall" || g.name == "stairs" || g.name == "window") {
       EXPECT_EQ(r.lscmCharts, 0u) << g.name << ": hard-surface pieces are all planar";
       EXPECT_NEAR(r.meanStretch, 1.0, 1e-3) << g.name;
