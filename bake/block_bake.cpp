@@ -30,6 +30,14 @@ namespace aobake {
 
 std::string blockName(const fs::path& input) { return pathString(input.stem()); }
 
+json uvQualityJson(const UvQuality& q) {
+  return {{"zeroAreaFraction", q.zeroAreaFraction},
+          {"overlapFraction", q.overlapFraction},
+          {"outsideFraction", q.outsideFraction},
+          {"min", {q.min.x, q.min.y}},
+          {"max", {q.max.x, q.max.y}}};
+}
+
 std::vector<fs::path> expandBlockInputs(const std::vector<fs::path>& args) {
   std::vector<fs::path> out;
   for (const fs::path& a : args) {
@@ -370,11 +378,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
   rep["sourceHash"] = sourceHash;
   rep["uvSet"] = eff.uvSet;
   if (o.unwrap) rep["unwrap"] = unwrapReport;
-  rep["uvQuality"] = {{"zeroAreaFraction", quality.zeroAreaFraction},
-                      {"overlapFraction", quality.overlapFraction},
-                      {"outsideFraction", quality.outsideFraction},
-                      {"min", {quality.min.x, quality.min.y}},
-                      {"max", {quality.max.x, quality.max.y}}};
+  rep["uvQuality"] = uvQualityJson(quality);
   rep["command"] = o.commandLine;
   rep["parameters"] = params;
   rep["outputs"] = outputs;

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bake/progress.h"
+#include "bake/uv_quality.h"
 
 namespace aobake {
 
@@ -56,6 +57,9 @@ nlohmann::json bakeParameters(const BakeOptions& opt);
 
 // Estimated peak memory of a bake in bytes (texels, samples, maps, the Embree scene).
 size_t estimateBakeBytes(size_t triangles, size_t vertices, const BakeOptions& opt);
+
+// A UV set's measures as NAME.bake.json records them ("uvQuality") and `aobake inspect` prints them.
+nlohmann::json uvQualityJson(const UvQuality& q);
 
 // The block name of an input file: its stem (wall.glb -> wall).
 std::string blockName(const std::filesystem::path& input);

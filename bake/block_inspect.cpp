@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "bake/block_bake.h"
 #include "bake/errors.h"
 #include "bake/texel_raster.h"
 #include "bake/uv_quality.h"
@@ -60,16 +61,10 @@ nlohmann::json inspectBlock(const std::filesystem::path& file, const BlockInspec
     const UvQuality q = measureUvQuality(r.mesh, texels, set);
     const std::string reason = uvUnusableReason(q);
     if (reason.empty() && firstUsable < 0) firstUsable = set;
-    sets.push_back({{"set", set},
-                    {"usable", reason.empty()},
-                    {"reason", reason},
-                    {"zeroAreaFraction", q.zeroAreaFraction},
-                    {"overlapFraction", q.overlapFraction},
-                    {"outsideFraction", q.outsideFraction},
-                    {"min", {q.min.x, q.min.y}},
-                    {"max", {q.max.x, q.max.y}},
-                    {"coveredTexels", q.coveredTexels},
-                    {"resolution", opt.resolution}});
+    nlohmann::json s = uvQualityJson(q);
+    s["set"] = set, s["usable"] = reason.empty(), s["reason"] = reason;
+    s["coveredTexels"] = q.coveredTexels, s["resolution"] = opt.resolution;
+    sets.push_back(std::move(s));
   }
   const size_t setCount = sets.size();
   out["uvSets"] = std::move(sets);

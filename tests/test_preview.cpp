@@ -246,7 +246,14 @@ TEST(Preview, CompareWithItselfIsZero) {
   ASSERT_EQ(r2.code, 0) << r2.err;
   PngRgb8 p2 = readPng8Rgb(b);
   glm::ivec3 centre = pixel(p2.pixels, p2.width, 2 * W + W / 2, H / 2);
-  EXPECT_GT(centre.x, 0);  // heat: red first
+  // A heat colour above zero (the black-body ramp: red first, r >= g >= b), not magenta (geometry differs).
+  EXPECT_GT(centre.x, 0) << centre.x << "," << centre.y << "," << centre.z;
+  EXPECT_TRUE(centre.x >= centre.y && centre.y >= centre.z) << centre.x << "," << centre.y << "," << centre.z;
+  const std::string said = r2.out + r2.err;
+  const size_t at = said.find("difference: max ");
+  ASSERT_NE(at, std::string::npos) << said;
+  EXPECT_GT(std::stod(said.substr(at + 16)), 0.01) << said;
+  EXPECT_EQ(said.find("magenta"), std::string::npos) << said;
 }
 
 TEST(Preview, GlbInputFindsItsMaps) {

@@ -136,6 +136,13 @@ TEST(Compare, KnownPerturbationGivesKnownFigures) {
   EXPECT_NEAR(s["above0.01"].get<double>(), 0.30, 1e-9);
   EXPECT_NEAR(s["above0.05"].get<double>(), 0.10, 1e-9);
   EXPECT_NEAR(s["above0.1"].get<double>(), 0.10, 1e-9);
+  // --hidden-below 0.4 leaves out the ten texels where the truth B is 0.3: the rest differ by 0.03 or 0.
+  CompareOptions hide;
+  hide.hiddenBelow = 0.4;
+  json h = compareOutputs(d / "x.ao.exr", d / "y.ao.exr", hide)["overall"];
+  EXPECT_EQ(h["texels"], 90);
+  EXPECT_NEAR(h["rms"].get<double>(), std::sqrt(20 * 0.0009 / 90.0), 1e-6);
+  EXPECT_NEAR(h["maxAbs"].get<double>(), 0.03, 1e-6);
 }
 
 TEST(Compare, ManifestsPerInstanceAndOverall) {

@@ -110,13 +110,30 @@ TEST(Stiff, TwoPointGridsBakeAndComposite) {
 }
 
 TEST(Stiff, TwoInstancesInTheSamePlace) {
-  // Each sees the other's grid fully: the compositing rule treats them as independent occluders and
-  // darkens both (documented); the result stays finite and in [0, 1], and the reference does not care.
+  // Each sees the other's grid fully. The simple variant treats them as independent occluders and darkens
+  // both; the directional one finds the other's occlusion behind every face and nearly leaves them alone.
+  // The result stays finite and in [0, 1], and the reference does not care.
   Pair p = bakePair("stiff-same-place", 1.0f);
   fs::path l = layout(p, "level.json", json::array({{{"name", "w1"}, {"block", "wall"}}, {{"name", "w2"}, {"block", "wall"}}}));
   json m = assembleLevel(l, p.dir / "out", {});
   EXPECT_EQ(m["totals"]["written"], 2);
   expectFiniteMap(p.dir / "out" / "w1.ao.exr");
+  const std::vector<float> own = readExr(p.dir / "baked" / "wall.ao.exr").planes[0];
+  auto darkest = [&](const fs::path& map) {
+    const std::vector<float> v = readExr(map).planes[0];
+    EXPECT_EQ(own.size(), v.size());
+    float d = 0;
+    for (size_t t = 0; t < std::min(own.size(), v.size()); ++t) d = std::max(d, own[t] - v[t]);
+    return d;
+  };
+  AssembleOptions simple;
+  simple.model = OcclusionModel::Simple;
+  assembleLevel(l, p.dir / "simple", simple);
+  const float dDir = darkest(p.dir / "out" / "w1.ao.exr"), dSimple = darkest(p.dir / "simple" / "w1.ao.exr");
+  std::printf("two walls in one place: the other darkens w1 by at most %.4f (directional), %.4f (simple)\n", dDir, dSimple);
+  // Measured 0.287 and 0.028 (fixed seeds, so deterministic); the bounds only keep the two behaviours apart.
+  EXPECT_GT(dSimple, 0.2f);  // simple: A (up to about 1/2) next to the wall's faces, whatever their side
+  EXPECT_LT(dDir, 0.1f);     // directional: the other's occluded cone lies behind each face
   referenceLevel(l, p.dir / "ref", {});
   expectFiniteMap(p.dir / "ref" / "w1.ao.exr");
 }
