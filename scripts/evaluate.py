@@ -32,8 +32,8 @@ DOCS = os.path.join(ROOT, "docs")
 
 
 def run(args, **kw):
-    """Runs aobake (or another command) and returns (stdout, seconds)."""
-    cmd = [AOBAKE] + args if not args[0].startswith("/") else args
+    """Runs aobake with these arguments and returns (stdout, seconds)."""
+    cmd = [AOBAKE] + args
     t0 = time.monotonic()
     p = subprocess.run(cmd, capture_output=True, text=True, **kw)
     dt = time.monotonic() - t0
@@ -77,7 +77,9 @@ def main():
     out = a.out
     shutil.rmtree(out, ignore_errors=True)
     os.makedirs(out)
-    os.makedirs(DOCS, exist_ok=True)
+    # A quick (smoke) run writes its report and plots beside its outputs, never over the committed docs.
+    docs = out if a.quick else DOCS
+    os.makedirs(docs, exist_ok=True)
     t_start = time.monotonic()
     kit = os.path.join(ROOT, "samples", "kit")
     md = []
@@ -108,6 +110,7 @@ def main():
         c = compare(os.path.join(d, "stairs.ao.exr"), truth_map)
         est = rep[0]["ao"]["rmsError"]
         rows.append(("samples", n, rep[0]["ao"]["seconds"], c["rms"], c["maxAbs"], est, rep[0]["ao"]["raysCast"]))
+        triangles = rep[0]["mesh"]["triangles"]
     for e in [0.05, 0.02, 0.01, 0.005]:
         d = os.path.join(out, "conv", f"e{e}")
         rep, dt = bake([block], d, common + ["--target-error", str(e), "--max-samples", "16384"])
@@ -115,7 +118,7 @@ def main():
         rows.append(("target-error", e, rep[0]["ao"]["seconds"], c["rms"], c["maxAbs"], rep[0]["ao"]["rmsError"],
                      rep[0]["ao"]["raysCast"]))
     md.append("## 1. Map bake convergence\n")
-    md.append(f"Block `samples/kit/stairs.glb` (672 triangles) at {res} x {res}, D = 1, against a {truthN}-sample bake "
+    md.append(f"Block `samples/kit/stairs.glb` ({triangles} triangles) at {res} x {res}, D = 1, against a {truthN}-sample bake "
               "with another seed. *Estimated* is the bake's own RMS of its per-texel standard-error estimate "
               "(binomial with the Agresti-Coull adjustment); the ratio estimated/measured above 1 means the estimate is "
               "conservative (Sobol sampling beats the binomial bound).\n")
@@ -127,7 +130,7 @@ def main():
     md.append("")
     fixed = [r for r in rows if r[0] == "samples"]
     adapt = [r for r in rows if r[0] == "target-error"]
-    loglog(os.path.join(DOCS, "eval_map_convergence.png"), "Map bake: error against seconds", "seconds", "error (V)",
+    loglog(os.path.join(docs, "eval_map_convergence.png"), "Map bake: error against seconds", "seconds", "error (V)",
            [("fixed samples: RMS", [r[2] for r in fixed], [r[3] for r in fixed], "o-"),
             ("fixed samples: max", [r[2] for r in fixed], [r[4] for r in fixed], "o--"),
             ("target error: RMS", [r[2] for r in adapt], [r[3] for r in adapt], "s-"),
@@ -152,6 +155,7 @@ def main():
         bdir = os.path.join(out, "asm", f"g{g}", "baked")
         reps, _ = bake(inputs, bdir, ["--resolution", mres, "--samples", msamples, "--distance", "1", "--grid", str(g)])
         grid_seconds = sum(r["grid"]["seconds"] for r in reps)
+        rays_per_point = reps[0]["grid"]["raysPerPoint"]
         grid_points = sum(r["grid"]["resolution"][0] * r["grid"]["resolution"][1] * r["grid"]["resolution"][2] for r in reps)
         lay = dict(layout)
         lay["blocks"] = {b: os.path.join("baked", b + ".bake.json") for b in used}
@@ -173,7 +177,7 @@ def main():
             results.append((g, variant, grid_points, grid_seconds, am["compositeSeconds"], am["seconds"], c))
     md.append("## 2. Assembly against the reference\n")
     md.append(f"Layout `samples/layouts/room.json` ({len(layout['instances'])} instances of {len(used)} kit blocks), maps "
-              f"{mres} x {mres} with {msamples} samples, D = 1, grids of 1024 rays per point. The truth is "
+              f"{mres} x {mres} with {msamples} samples, D = 1, grids of {rays_per_point} rays per point. The truth is "
               f"`aobake reference` of the same level ({msamples} samples per texel, the same texels): "
               f"**{ref_seconds:.1f} s**. *Grid seconds* is the time to bake the grids of the {len(used)} blocks (once per "
               "kit, reused by every level); *assembly* is the compositing of this level.\n")
@@ -189,7 +193,7 @@ def main():
         rs = [r for r in results if r[1] == variant]
         series.append((f"{variant}: RMS", [r[3] + r[4] for r in rs], [r[6]["rms"] for r in rs], rms_style))
         series.append((f"{variant}: p99", [r[3] + r[4] for r in rs], [r[6]["p99"] for r in rs], p99_style))
-    loglog(os.path.join(DOCS, "eval_assembly.png"), "Assembly against the reference (grid points 8..64)",
+    loglog(os.path.join(docs, "eval_assembly.png"), f"Assembly against the reference (grid points {grid_sizes[0]}..{grid_sizes[-1]})",
            "seconds (grids of the kit + assembly)", "error (V)", series, ("reference bake", ref_seconds))
     md.append("![assembly error against seconds](eval_assembly.png)\n")
     best = min((r for r in results if r[1] == "directional"), key=lambda r: r[6]["rms"])
@@ -245,7 +249,7 @@ def main():
     plt.ylabel("worst bilinear error")
     plt.grid(True, which="both", alpha=0.3)
     plt.tight_layout()
-    plt.savefig(os.path.join(DOCS, "eval_tclip.png"), dpi=110)
+    plt.savefig(os.path.join(docs, "eval_tclip.png"), dpi=110)
     plt.close()
     md.append("![T_clip numeric method and table size](eval_tclip.png)\n")
 
@@ -256,8 +260,9 @@ def main():
         reps, dt = bake([os.path.join(kit, "arch.glb")], os.path.join(out, f"threads{t}"),
                         ["--resolution", "256", "--samples", "256", "--distance", "1", "--threads", str(t)])
         tr.append((t, reps[0]["ao"]["seconds"], reps[0]["ao"]["raysPerSecond"], reps[0]["grid"]["seconds"], dt))
+        thread_grid = reps[0]["parameters"]["grid"]["points"]
     md.append("## 4. Thread scaling\n")
-    md.append("`samples/kit/arch.glb`, 256 x 256, 256 samples, a 32-point grid:\n")
+    md.append(f"`samples/kit/arch.glb`, 256 x 256, 256 samples, a {thread_grid}-point grid:\n")
     md.append("| threads | map seconds | rays/s | grid seconds | whole command seconds |")
     md.append("|---|---|---|---|---|")
     for t, s, r, g, dt in tr:
@@ -266,9 +271,7 @@ def main():
               "both thread counts (tests `MapBake.BitIdenticalForOneAndTwoThreads`, `CliBake.PixelsAreBitIdenticalForOneAndTwoThreads`).\n")
 
     md.append(f"---\nThis run took {time.monotonic() - t_start:.0f} s.\n")
-    path = os.path.join(DOCS, "evaluation.md")
-    if a.quick:
-        path = os.path.join(out, "evaluation.md")
+    path = os.path.join(docs, "evaluation.md")
     with open(path, "w") as f:
         f.write("\n".join(md))
     print(f"wrote {os.path.relpath(path, ROOT)} in {time.monotonic() - t_start:.0f} s")
