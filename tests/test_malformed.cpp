@@ -313,19 +313,22 @@ TEST(Malformed, MemoryEntryPointsReadLikeTheFileOnes) {
 }
 
 // Maps up to 16384^2 keep reading: the size check compares with the file's size (ZIP compresses a
-// constant map about 1000:1, the check allows 16384:1), not with a fixed cap. A 4096 x 2048 constant
-// map of 32 MiB is a ~40 KB file.
+// constant map about 1000:1, the check allows 16384:1), not with a fixed cap. An 8192 x 4096 constant map
+// is a 128 MiB plane, past the 64 MiB that is always plausible, so the ratio decides; its file is 141 KB.
 TEST(Malformed, LargeConstantMapsInSmallFilesStillRead) {
   const fs::path d = Work::get().fresh("bigmap");
   fs::create_directories(d);
   ExrImage img;
-  img.width = 4096, img.height = 2048;
+  img.width = 8192, img.height = 4096;
   img.channels = {"Y"};
   img.planes = {std::vector<float>(size_t(img.width) * img.height, 1.0f)};
   writeExr(d / "big.ao.exr", img);
-  EXPECT_LT(fs::file_size(d / "big.ao.exr"), 200000u);
+  const uintmax_t bytes = fs::file_size(d / "big.ao.exr");
+  std::printf("a constant 8192 x 4096 map: %ju bytes\n", bytes);
+  // The plane is within the 16384:1 allowance with room to spare (measured: 141,333 bytes, 17x headroom).
+  EXPECT_LT(uint64_t(img.width) * img.height * 4 * 8, uint64_t(bytes) * 16384);
   ExrImage back = readExr(d / "big.ao.exr");
-  EXPECT_EQ(back.width, 4096);
+  EXPECT_EQ(back.width, 8192);
   EXPECT_EQ(back.planes[0], img.planes[0]);
   // The same header claiming more pixels than the limits allow is refused before anything is allocated.
   ExrReadLimits small;
