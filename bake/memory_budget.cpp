@@ -2,7 +2,10 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <string>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -14,12 +17,18 @@ namespace aobake {
 size_t availableMemoryBytes() {
   // AOBAKE_MEMORY_LIMIT (bytes, or with a K/M/G suffix) caps what aobake may use, e.g. on a shared build
   // machine (and lets tests exercise the check).
-  if (const char* env = std::getenv("AOBAKE_MEMORY_LIMIT")) {
+  if (const char* env = std::getenv("AOBAKE_MEMORY_LIMIT"); env && *env) {
     char* end = nullptr;
     double v = std::strtod(env, &end);
-    if (end && *end) v *= (*end == 'K' || *end == 'k') ? 1024.0 : (*end == 'M' || *end == 'm') ? 1048576.0
-                          : (*end == 'G' || *end == 'g') ? 1073741824.0 : 1.0;
-    if (v > 0) return size_t(v);
+    const std::string suffix = end ? end : "";
+    static const std::pair<const char*, double> units[] = {{"", 1.0}, {"K", 1024.0}, {"k", 1024.0}, {"M", 1048576.0},
+                                                           {"m", 1048576.0}, {"G", 1073741824.0}, {"g", 1073741824.0}};
+    double unit = 0;
+    for (const auto& [name, factor] : units)
+      if (suffix == name) unit = factor;
+    if (!(unit > 0) || !(v > 0) || !std::isfinite(v) || end == env)
+      throw InputError(std::string("AOBAKE_MEMORY_LIMIT=") + env + ": expected a number of bytes, optionally with K, M or G");
+    return size_t(std::min(v * unit, 1.8e19));
   }
   std::ifstream f("/proc/meminfo");
   std::string key;

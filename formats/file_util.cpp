@@ -153,13 +153,17 @@ void writeAtomically(const fs::path& target, const std::function<void(const fs::
   forget();
 }
 
-void writeTextAtomically(const fs::path& target, const std::string& text) {
+void writeBytesAtomically(const fs::path& target, const void* data, size_t size) {
   writeAtomically(target, [&](const fs::path& tmp) {
     std::ofstream f(tmp, std::ios::binary);
-    f.write(text.data(), std::streamsize(text.size()));
+    f.write(static_cast<const char*>(data), std::streamsize(size));
     f.close();
     if (!f) throw OutputError(pathString(target) + ": write failed: " + std::strerror(errno));
   });
+}
+
+void writeTextAtomically(const fs::path& target, const std::string& text) {
+  writeBytesAtomically(target, text.data(), text.size());
 }
 
 size_t removeStaleTemporaries(const fs::path& dir) {

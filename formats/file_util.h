@@ -38,6 +38,7 @@ std::filesystem::path temporaryPathFor(const std::filesystem::path& target);
 void writeAtomically(const std::filesystem::path& target,
                      const std::function<void(const std::filesystem::path& tmp)>& write);
 void writeTextAtomically(const std::filesystem::path& target, const std::string& text);
+void writeBytesAtomically(const std::filesystem::path& target, const void* data, size_t size);
 
 // Temporary files still being written, removed by removePendingTemporaries() (from a signal handler's
 // follow-up, or at exit after an interruption).

@@ -540,11 +540,7 @@ GltfUvWriteStats GltfUvWriter::write(const fs::path& outGlb, const std::vector<P
 
   std::string text = j.dump(-1, ' ', false, ojson::error_handler_t::replace);
   std::vector<uint8_t> glb = makeGlb(text, bin);
-  writeAtomically(outGlb, [&](const fs::path& tmp) {
-    std::ofstream f(tmp, std::ios::binary);
-    f.write(reinterpret_cast<const char*>(glb.data()), std::streamsize(glb.size()));
-    if (!f) throw OutputError(pathString(outGlb) + ": write failed");
-  });
+  writeBytesAtomically(outGlb, glb.data(), glb.size());
   return stats;
 }
 

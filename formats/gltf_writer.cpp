@@ -104,11 +104,7 @@ void writeGlb(const fs::path& target, const BlockMesh& m, const GlbWriteOptions&
   while (bin.size() % 4) bin.push_back(0);
   j["buffers"] = {{{"byteLength", bin.size()}}};
   std::vector<uint8_t> glb = makeGlb(j.dump(), bin);
-  writeAtomically(target, [&](const fs::path& tmp) {
-    std::ofstream f(tmp, std::ios::binary);
-    f.write((const char*)glb.data(), std::streamsize(glb.size()));
-    if (!f) throw OutputError(pathString(target) + ": write failed");
-  });
+  writeBytesAtomically(target, glb.data(), glb.size());
 }
 
 }  // namespace aobake

@@ -909,14 +909,6 @@ LevelGltfReport writeLevelGltf(const fs::path& target, const std::vector<LevelGl
   std::error_code ec;
   fs::create_directories(level.outDir, ec);
   if (ec) throw OutputError(pathString(level.outDir) + ": cannot create the output folder: " + ec.message());
-  auto writeBytes = [](const fs::path& file, const std::vector<uint8_t>& bytes) {
-    writeAtomically(file, [&](const fs::path& tmp) {
-      std::ofstream f(tmp, std::ios::binary);
-      f.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-      f.close();
-      if (!f) throw OutputError(pathString(file) + ": write failed: " + std::strerror(errno));
-    });
-  };
   if (level.embed) {
     std::vector<uint8_t> glb;
     try {
@@ -925,9 +917,9 @@ LevelGltfReport writeLevelGltf(const fs::path& target, const std::vector<LevelGl
       throw OutputError(pathString(target) + ": " + e.what() + "; write level.gltf (--gltf) instead");
     }
     level.bin = {};  // its bytes are in the GLB now
-    writeBytes(target, glb);
+    writeBytesAtomically(target, glb.data(), glb.size());
   } else {
-    writeBytes(binPath, level.bin);
+    writeBytesAtomically(binPath, level.bin.data(), level.bin.size());
     writeTextAtomically(target, text);
   }
   report.warnings = std::move(level.warnings);

@@ -243,6 +243,11 @@ TEST(Stiff, HugeMapsAreCheckedUpFront) {
   EXPECT_NE(err.find("8192x8192 needs about"), std::string::npos) << err;
   EXPECT_NE(err.find("GiB"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(d / "out3"));
+  // A limit aobake cannot read is an error, not a limit of a few bytes.
+  cmd = "AOBAKE_MEMORY_LIMIT=2T '" + std::string(AOBAKE_BINARY) + "' bake " + q(d / "quad.glb") + " -o " + q(d / "out5") +
+        " --resolution 8 -q 2> " + q(d / "err5.txt");
+  EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 3);
+  EXPECT_NE(readAll(d / "err5.txt").find("AOBAKE_MEMORY_LIMIT=2T: expected a number of bytes"), std::string::npos);
   // Beyond the documented cap of 16384.
   EXPECT_EQ(runAobake("bake " + q(d / "quad.glb") + " -o " + q(d / "out4") + " --resolution 20000 -q").code, 3);
 }
