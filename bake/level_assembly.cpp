@@ -113,9 +113,7 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
     try {
       need += bakedBlockBytes(readJsonFile(report));
       checkMemory(need, lname + ": reading the layout's blocks");
-      blocks[b] = readBakedBlock(report, true, "");
-      // The layout's name for the block (which the instances and the manifest use), not its file stem.
-      blocks[b].name = layout.blockNames[b];
+      blocks[b] = readBakedBlock(report, true, layout.blockNames[b]);
     } catch (const InputError& e) {
       throw InputError(who + ": " + e.what());
     }

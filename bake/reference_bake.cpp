@@ -30,7 +30,6 @@ namespace aobake {
 namespace {
 
 struct RefBlock {
-  std::string name;
   BakedBlock baked;
   BlockMesh mesh;
   TexelMap texels;
@@ -58,7 +57,7 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
     const std::string who = lname + ": " + describeInstance(firstUse[b], inst.name) + ", block \"" + inst.block + "\"";
     RefBlock& R = blocks[b];
     try {
-      R.baked = readBakedBlock(layout.blocks.at(layout.blockNames[b]), false, "");
+      R.baked = readBakedBlock(layout.blocks.at(layout.blockNames[b]), false, layout.blockNames[b]);
       const json& p = R.baked.json.at("parameters");
       R.gutter = p.at("gutter").get<int>();
       R.seed = p.at("seed").get<uint64_t>();
@@ -82,9 +81,8 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
     } catch (const nlohmann::json::exception& e) {
       throw InputError(who + ": " + pathString(layout.blocks.at(layout.blockNames[b])) + ": " + e.what());
     }
-    R.name = R.baked.name = layout.blockNames[b];  // the layout's name (the instances' and the manifest's), not the file stem
     if (b > 0 && R.baked.distance != blocks[0].baked.distance)
-      throw InputError(who + ": baked with another --distance than block \"" + blocks[0].name + "\"");
+      throw InputError(who + ": baked with another --distance than block \"" + blocks[0].baked.name + "\"");
   }
   const float D = blocks.empty() ? 1.0f : blocks[0].baked.distance;
 
@@ -170,7 +168,7 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
   m["distance"] = distanceToJson(D);
   m["levelOrigin"] = {origin.x, origin.y, origin.z};
   json bl;
-  for (const auto& b : blocks) bl[b.name] = relativePathString(b.baked.report, outDir);
+  for (const auto& b : blocks) bl[b.baked.name] = relativePathString(b.baked.report, outDir);
   m["blocks"] = bl;
   m["instances"] = std::move(instances);
   m["totals"] = {{"instances", layout.instances.size()}, {"written", layout.instances.size()}, {"rays", rays}};

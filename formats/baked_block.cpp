@@ -42,8 +42,8 @@ size_t bakedBlockBytes(const nlohmann::json& rep) {
   }
 }
 
-BakedBlock readBakedBlock(const fs::path& report, bool needGrid, const std::string& what) {
-  const std::string where = pathString(report) + (what.empty() ? "" : " (" + what + ")");
+BakedBlock readBakedBlock(const fs::path& report, bool needGrid, const std::string& name) {
+  const std::string where = pathString(report);
   std::error_code ec;
   if (!fs::is_regular_file(report, ec)) throw InputError(where + ": baked block not found (bake it with aobake bake)");
   BakedBlock b;
@@ -52,7 +52,7 @@ BakedBlock readBakedBlock(const fs::path& report, bool needGrid, const std::stri
   const auto& j = b.json;
   const fs::path dir = report.parent_path();
   try {
-    b.name = j.at("block").get<std::string>();
+    b.name = name.empty() ? j.at("block").get<std::string>() : name;
     b.uvSet = j.at("uvSet").get<int>();
     b.input = dir / fs::u8path(j.at("input").get<std::string>());
     b.distance = distanceFromJson(j.at("parameters").at("distance"), where);

@@ -30,9 +30,10 @@ struct BakedBlock {
   AoGrid grid;
 };
 
-// Reads NAME.bake.json and its outputs. `what` names the user of the block in messages (e.g. the first
-// instance that uses it). Throws InputError naming the file.
-BakedBlock readBakedBlock(const std::filesystem::path& report, bool needGrid, const std::string& what);
+// Reads NAME.bake.json and its outputs. `name` is the block's name in the layout that uses it (which its
+// instances and the manifests use); empty: the name the report records (its file stem). Throws InputError
+// naming the file.
+BakedBlock readBakedBlock(const std::filesystem::path& report, bool needGrid, const std::string& name = "");
 
 // An AO map file (a block's NAME.ao.exr or an instance's map): its visibility plane, channel Y.
 struct AoMap {

@@ -21,14 +21,10 @@ if ! [[ "$SECS" =~ ^[0-9]+$ ]] || ((SECS == 0)); then
   exit 2
 fi
 
-PACKAGES=(clang-14 libclang-rt-14-dev cmake ninja-build)
-source scripts/apt_packages.sh
-ensure_packages fuzz "${PACKAGES[@]}"
-
 start=$(date +%s)
 # The same folder and configuration as scripts/sanitize.sh, so that the libraries built there are reused.
-CC=clang-14 CXX=clang++-14 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DAOBAKE_SANITIZE=ON -DAOBAKE_FUZZ=ON -DAOBAKE_BENCHMARKS=OFF >/dev/null
+source scripts/asan_build.sh
+configure_asan_build fuzz
 cmake --build build-asan -j"${FUZZ_JOBS:-$(nproc)}" --target fuzz_gltf fuzz_layout fuzz_grid
 echo "fuzz: built in $(($(date +%s) - start)) s; running each target for $SECS s"
 

@@ -7,10 +7,8 @@
 # Usage: scripts/sanitize.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
-source scripts/apt_packages.sh
-ensure_packages sanitize clang-14 libclang-rt-14-dev
-CC=clang-14 CXX=clang++-14 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DAOBAKE_SANITIZE=ON -DAOBAKE_FUZZ=ON -DAOBAKE_BENCHMARKS=OFF >/dev/null
+source scripts/asan_build.sh
+configure_asan_build sanitize
 UNIT=(test_tclip test_texel_raster test_map_bake test_gltf_reader test_grid test_assembly test_reference
       test_stiff_cases test_samples test_unwrap test_level_gltf test_malformed)
 cmake --build build-asan -j"$(nproc)" --target aobake "${UNIT[@]}"
