@@ -19,6 +19,7 @@ add_library(aobake_bake STATIC
   ao_bake.cpp
   grid_bake.cpp
   level_scene.cpp
+  contact_probe.cpp
   uv_quality.cpp
 )
 target_link_libraries(aobake_bake PUBLIC aobake_core embree TBB::tbb)
@@ -31,6 +32,7 @@ add_library(aobake_pipeline STATIC
   reference_bake.cpp
   compare_outputs.cpp
   preview_render.cpp
+  preview_cameras.cpp
 )
 target_link_libraries(aobake_pipeline PUBLIC aobake_bake aobake_formats aobake_unwrap)
 

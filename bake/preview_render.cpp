@@ -62,13 +62,21 @@ std::vector<glm::dvec3> sceneCorners(const PreviewScene& scene) {
   return points;
 }
 
-PreviewCamera automaticCamera(const std::vector<glm::dvec3>& input, double aspect, double fovY) {
+PreviewCamera automaticCamera(const std::vector<glm::dvec3>& points, double aspect, double fovY) {
+  const double az = glm::radians(45.0), el = glm::radians(35.0);
+  const glm::dvec3 back(std::cos(el) * std::cos(az), std::sin(el), std::cos(el) * std::sin(az));  // target -> eye
+  return framedCamera(points, aspect, fovY, back);
+}
+
+PreviewCamera framedCamera(const std::vector<glm::dvec3>& input, double aspect, double fovY, const glm::dvec3& back) {
   std::vector<glm::dvec3> points = input;
   if (points.empty())
     for (int k = 0; k < 8; ++k) points.push_back(glm::dvec3((k & 1) ? 0.5 : -0.5, (k & 2) ? 0.5 : -0.5, (k & 4) ? 0.5 : -0.5));
-  const double az = glm::radians(45.0), el = glm::radians(35.0);
-  const glm::dvec3 back(std::cos(el) * std::cos(az), std::sin(el), std::cos(el) * std::sin(az));  // target -> eye
-  const glm::dvec3 f = -back, r = glm::normalize(glm::cross(f, glm::dvec3(0, 1, 0))), u = glm::cross(r, f);
+  // The renderer's basis (renderPreview): up is +Y unless the view is within 0.01 degree of vertical.
+  const glm::dvec3 f = -back;
+  glm::dvec3 upHint(0, 1, 0);
+  if (glm::length(glm::cross(f, upHint)) < std::sin(glm::radians(0.01))) upHint = f.y < 0 ? glm::dvec3(0, 0, -1) : glm::dvec3(0, 0, 1);
+  const glm::dvec3 r = glm::normalize(glm::cross(f, upHint)), u = glm::cross(r, f);
   // Target: the middle of the points' extent across the view (along r and u) and along it (f).
   glm::dvec3 lo(INFINITY), hi(-INFINITY);
   for (const auto& p : points) {
@@ -160,17 +168,91 @@ void validate(const PreviewOptions& o) {
     throw InputError("preview: the sun direction must be a finite non-zero vector");
 }
 
-// Per instance, what shading needs in level space (float: the level is already shifted near 0).
-struct InstanceShading {
-  const PreviewBlock* block = nullptr;
-  const BlockScene* scene = nullptr;
-  const PreviewMap* map = nullptr;
-  glm::mat3 linear{1.0f}, normal{1.0f};  // block -> level (linear part), its inverse transpose
-  glm::vec3 translation{0.0f};
-  float originScale = 1.0f;              // for offsetRayOrigin: the block's size in level space
+}  // namespace
+
+// ---- The scene in Embree ----
+
+struct PreviewTracer::Impl {
+  // Per Embree instance, what shading needs in level space (float: the level is already shifted near 0).
+  struct Instance {
+    const PreviewBlock* block = nullptr;
+    const BlockScene* scene = nullptr;
+    const PreviewMap* map = nullptr;
+    glm::mat3 linear{1.0f}, normal{1.0f};  // block -> level (linear part), its inverse transpose
+    glm::vec3 translation{0.0f};
+    float originScale = 1.0f;              // for offsetRayOrigin: the block's size in level space
+  };
+  std::vector<std::unique_ptr<BlockScene>> blockScenes;
+  std::vector<Instance> instances;  // by Embree instance id
+  glm::dvec3 origin{0.0};
+  std::unique_ptr<LevelScene> level;
 };
 
-}  // namespace
+PreviewTracer::PreviewTracer(const PreviewScene& scene) : impl_(std::make_unique<Impl>()) {
+  Impl& T = *impl_;
+  // Embree scenes of the blocks with triangles; instances of empty blocks are left out.
+  T.blockScenes.resize(scene.blocks.size());
+  for (size_t b = 0; b < scene.blocks.size(); ++b)
+    if (!scene.blocks[b].mesh.triangles.empty()) T.blockScenes[b] = std::make_unique<BlockScene>(scene.blocks[b].mesh, false);
+  std::vector<Box3> worldBoxes;
+  std::vector<size_t> used;  // Embree instance id -> scene instance
+  for (size_t i = 0; i < scene.instances.size(); ++i) {
+    const PreviewInstance& inst = scene.instances[i];
+    if (inst.block < 0 || size_t(inst.block) >= scene.blocks.size()) throw Error(ExitCode::Failure, "preview: instance block index out of range");
+    if (inst.map >= int(scene.maps.size())) throw Error(ExitCode::Failure, "preview: instance map index out of range");
+    if (!T.blockScenes[size_t(inst.block)]) continue;
+    used.push_back(i);
+    worldBoxes.push_back(transformBox(T.blockScenes[size_t(inst.block)]->bounds(), inst.transform));
+  }
+  // Level space = world - origin, composed in double, so a level far from the world origin keeps float precision.
+  T.origin = levelOrigin(worldBoxes);
+  std::vector<glm::dmat4> toLevel;
+  std::vector<int> instBlock;
+  for (size_t i : used) {
+    const PreviewInstance& inst = scene.instances[i];
+    glm::dmat4 m = inst.transform;
+    m[3] -= glm::dvec4(T.origin, 0.0);
+    toLevel.push_back(m);
+    instBlock.push_back(inst.block);
+    Impl::Instance s;
+    s.block = &scene.blocks[size_t(inst.block)];
+    s.scene = T.blockScenes[size_t(inst.block)].get();
+    s.map = inst.map >= 0 ? &scene.maps[size_t(inst.map)] : nullptr;
+    const glm::dmat3 lin(m);
+    s.linear = glm::mat3(lin);
+    s.normal = glm::mat3(glm::transpose(glm::inverse(lin)));
+    s.translation = glm::vec3(glm::dvec3(m[3]));
+    double maxScale = 0;
+    for (int c = 0; c < 3; ++c) maxScale = std::max(maxScale, glm::length(lin[c]));
+    s.originScale = std::max(1e-30f, float(s.scene->scale() * maxScale));
+    T.instances.push_back(s);
+  }
+  std::vector<const BlockScene*> scenes;
+  for (const auto& b : T.blockScenes) scenes.push_back(b.get());
+  T.level = std::make_unique<LevelScene>(scenes, instBlock, toLevel);
+}
+
+PreviewTracer::~PreviewTracer() = default;
+
+const glm::dvec3& PreviewTracer::origin() const { return impl_->origin; }
+
+std::optional<PreviewTracer::Surface> PreviewTracer::nearest(const glm::vec3& org, const glm::vec3& dir, float tnear,
+                                                             float tfar) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRayHit rh;
+  rh.ray.org_x = org.x, rh.ray.org_y = org.y, rh.ray.org_z = org.z;
+  rh.ray.dir_x = dir.x, rh.ray.dir_y = dir.y, rh.ray.dir_z = dir.z;
+  rh.ray.tnear = tnear, rh.ray.tfar = tfar, rh.ray.time = 0.0f;
+  rh.ray.mask = 0xFFFFFFFFu, rh.ray.id = 0, rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(impl_->level->handle(), &ctx, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID || rh.hit.instID[0] >= impl_->instances.size()) return std::nullopt;
+  const Impl::Instance& s = impl_->instances[rh.hit.instID[0]];
+  return Surface{rh.ray.tfar, glm::normalize(s.normal * s.scene->triNormal(rh.hit.primID))};
+}
 
 PreviewImage renderPreview(const PreviewScene& scene, const PreviewOptions& opt, bool keepSamples,
                            const ProgressFn& progress) {
@@ -183,47 +265,9 @@ PreviewImage renderPreview(const PreviewScene& scene, const PreviewOptions& opt,
   img.width = W, img.height = H, img.supersample = K;
   img.camera = opt.camera ? *opt.camera : automaticCamera(sceneCorners(scene), double(W) / H, opt.autoFovY);
 
-  // Embree scenes of the blocks with triangles; instances of empty blocks are left out.
-  std::vector<std::unique_ptr<BlockScene>> blockScenes(scene.blocks.size());
-  for (size_t b = 0; b < scene.blocks.size(); ++b)
-    if (!scene.blocks[b].mesh.triangles.empty()) blockScenes[b] = std::make_unique<BlockScene>(scene.blocks[b].mesh, false);
-  std::vector<Box3> worldBoxes;
-  std::vector<size_t> used;  // Embree instance id -> scene instance
-  for (size_t i = 0; i < scene.instances.size(); ++i) {
-    const PreviewInstance& inst = scene.instances[i];
-    if (inst.block < 0 || size_t(inst.block) >= scene.blocks.size()) throw Error(ExitCode::Failure, "preview: instance block index out of range");
-    if (inst.map >= int(scene.maps.size())) throw Error(ExitCode::Failure, "preview: instance map index out of range");
-    if (!blockScenes[size_t(inst.block)]) continue;
-    used.push_back(i);
-    worldBoxes.push_back(transformBox(blockScenes[size_t(inst.block)]->bounds(), inst.transform));
-  }
-  // Level space = world - origin, composed in double, so a level far from the world origin keeps float precision.
-  const glm::dvec3 origin = levelOrigin(worldBoxes);
-  std::vector<glm::dmat4> toLevel;
-  std::vector<int> instBlock;
-  std::vector<InstanceShading> shading;
-  for (size_t i : used) {
-    const PreviewInstance& inst = scene.instances[i];
-    glm::dmat4 m = inst.transform;
-    m[3] -= glm::dvec4(origin, 0.0);
-    toLevel.push_back(m);
-    instBlock.push_back(inst.block);
-    InstanceShading s;
-    s.block = &scene.blocks[size_t(inst.block)];
-    s.scene = blockScenes[size_t(inst.block)].get();
-    s.map = inst.map >= 0 ? &scene.maps[size_t(inst.map)] : nullptr;
-    const glm::dmat3 lin(m);
-    s.linear = glm::mat3(lin);
-    s.normal = glm::mat3(glm::transpose(glm::inverse(lin)));
-    s.translation = glm::vec3(glm::dvec3(m[3]));
-    double maxScale = 0;
-    for (int c = 0; c < 3; ++c) maxScale = std::max(maxScale, glm::length(lin[c]));
-    s.originScale = std::max(1e-30f, float(s.scene->scale() * maxScale));
-    shading.push_back(s);
-  }
-  std::vector<const BlockScene*> scenes;
-  for (const auto& b : blockScenes) scenes.push_back(b.get());
-  LevelScene level(scenes, instBlock, toLevel);
+  const PreviewTracer tracer(scene);
+  const std::vector<PreviewTracer::Impl::Instance>& shading = tracer.impl().instances;
+  const glm::dvec3 origin = tracer.origin();
 
   // Camera basis in level space.
   const glm::dvec3 eyeD = img.camera.eye - origin, targetD = img.camera.target - origin;
@@ -240,7 +284,7 @@ PreviewImage renderPreview(const PreviewScene& scene, const PreviewOptions& opt,
   if (keepSamples) img.samples.assign(pixels * K * K, NAN);
   std::vector<size_t> hitCount(size_t(H), 0);
   ProgressTracker tracker(progress, "pixels", size_t(H));
-  RTCScene handle = level.handle();
+  RTCScene handle = tracer.impl().level->handle();
 
   tbb::parallel_for(tbb::blocked_range<int>(0, H, 4), [&](const tbb::blocked_range<int>& rows) {
     RTCIntersectContext ctx;
@@ -274,7 +318,7 @@ PreviewImage renderPreview(const PreviewScene& scene, const PreviewOptions& opt,
               colour = background(opt, dir);
             } else {
               anyHit = true;
-              const InstanceShading& s = shading[rh.hit.instID[0]];
+              const PreviewTracer::Impl::Instance& s = shading[rh.hit.instID[0]];
               const BlockMesh& mesh = s.block->mesh;
               const unsigned prim = rh.hit.primID;
               const glm::uvec3 tri = mesh.triangles[prim];
@@ -353,17 +397,26 @@ ComparisonImage composeComparison(const PreviewImage& L, const PreviewImage& R, 
   out.rgb.assign(size_t(out.width) * out.height * 3, 24);
   RgbCanvas c{out.width, out.height, out.rgb};
   const uint8_t magenta[3] = {255, 0, 255}, white[3] = {230, 230, 230};
+  std::vector<double> absError;  // |e| of each geometry pixel, for the percentile
+  double sumError = 0, sumSquares = 0;
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
       const size_t p = size_t(y) * W + x;
       c.set(x, y, &L.rgb[p * 3]);
       c.set(W + x, y, &R.rgb[p * 3]);
-      double diff = 0;
+      double diff = 0, signedDiff = 0;
       int both = 0, one = 0;
       for (int s = 0; s < S; ++s) {
         const float a = L.samples[p * S + s], b = R.samples[p * S + s];
         if (std::isnan(a) != std::isnan(b)) ++one;
-        else if (!std::isnan(a)) ++both, diff += std::fabs(double(a) - double(b));
+        else if (!std::isnan(a)) ++both, diff += std::fabs(double(a) - double(b)), signedDiff += double(a) - double(b);
+      }
+      if (both) {
+        // Serial, in pixel order: the sums are the same for any thread count.
+        const double e = signedDiff / both;
+        sumError += e, sumSquares += e * e;
+        absError.push_back(std::fabs(e));
+        out.maxAbs = std::max(out.maxAbs, std::fabs(e));
       }
       uint8_t rgb[3];
       if (one) {
@@ -378,6 +431,17 @@ ComparisonImage composeComparison(const PreviewImage& L, const PreviewImage& R, 
       }
       c.set(2 * W + x, y, rgb);
     }
+  out.geometryPixels = absError.size();
+  if (!absError.empty()) {
+    const double n = double(absError.size());
+    out.rms = std::sqrt(sumSquares / n);
+    out.mean = sumError / n;
+    // Nearest rank: the ceil(99 n / 100)-th smallest value (1-based), in integers (0.99 * n in floating
+    // point can land just above an integer and skip a rank).
+    const size_t rank = (99 * absError.size() + 99) / 100;
+    std::nth_element(absError.begin(), absError.begin() + std::ptrdiff_t(rank - 1), absError.end());
+    out.p99 = absError[rank - 1];
+  }
   // Legend: the two inputs' names under their panels, the colour bar and its scale under the difference.
   const int scale = W >= 480 ? 2 : 1;  // stb_easy_font's glyphs are about 7 pixels high
   c.text(4, H + 8, leftLabel, scale, white);

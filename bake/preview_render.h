@@ -19,6 +19,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -99,6 +100,12 @@ std::vector<glm::dvec3> sceneCorners(const PreviewScene& scene);
 // view. No points: a view of a unit cube at the origin.
 PreviewCamera automaticCamera(const std::vector<glm::dvec3>& points, double aspect, double fovY = 40.0);
 
+// The same framing for any view direction: `back` is the unit vector from the target towards the eye.
+// The picture's right and up axes follow the renderer's rule (PreviewCamera), so a view straight down
+// (back = +Y) frames the scene with -Z up. automaticCamera(p, a, f) is framedCamera(p, a, f, back at
+// azimuth 45, elevation 35), bit for bit.
+PreviewCamera framedCamera(const std::vector<glm::dvec3>& points, double aspect, double fovY, const glm::dvec3& back);
+
 // "ex,ey,ez,tx,ty,tz,fov": the form --camera reads (shortest round-trip decimals).
 std::string formatCamera(const PreviewCamera& camera);
 
@@ -113,6 +120,33 @@ struct PreviewImage {
   size_t hitPixels = 0;            // pixels with at least one ray on geometry
 };
 
+// The scene in Embree for ray queries (the renderer's and the eye camera's, bake/preview_cameras.h):
+// one Embree scene per block with triangles, instanced, shifted to levelOrigin() of the instances'
+// boxes. Keeps pointers into `scene`, which must outlive it.
+class PreviewTracer {
+ public:
+  explicit PreviewTracer(const PreviewScene& scene);
+  ~PreviewTracer();
+  PreviewTracer(const PreviewTracer&) = delete;
+  PreviewTracer& operator=(const PreviewTracer&) = delete;
+
+  // Level space = world - origin().
+  const glm::dvec3& origin() const;
+  // The nearest hit of a level-space ray with t in [tnear, tfar]: its distance and the unit geometric
+  // normal of the triangle's front (counter-clockwise) side in level space. Thread-safe.
+  struct Surface {
+    float t = 0;
+    glm::vec3 normal{0.0f};
+  };
+  std::optional<Surface> nearest(const glm::vec3& org, const glm::vec3& dir, float tnear, float tfar) const;
+
+  struct Impl;  // defined in preview_render.cpp (the renderer reads its per-instance shading data)
+  const Impl& impl() const { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
 // Renders the scene (the camera: opt.camera, or automaticCamera(sceneCorners(scene)) when absent).
 // Throws InputError for bad options, InterruptedError when cancelled.
 PreviewImage renderPreview(const PreviewScene& scene, const PreviewOptions& opt, bool keepSamples = false,
@@ -123,11 +157,21 @@ PreviewImage renderPreview(const PreviewScene& scene, const PreviewOptions& opt,
 // at and above heatScale) of the mean |V_left - V_right| over the pixel's rays; pixels whose rays all
 // miss in both show the left background; pixels where one side hits geometry and the other does not
 // (the two scenes differ) are magenta (255, 0, 255). Both images need keepSamples and the same camera.
+//
+// The screen-space error (DESIGN.md 5), in linear V: a pixel counts when at least one of its rays hits
+// geometry in both images (so a magenta pixel counts through its rays that hit in both), and its error
+// is e = the mean over those rays of V_left - V_right (signed, so that opposite errors inside one pixel
+// cancel as they do on screen). Over the counted pixels: RMS of e, mean of e, the nearest-rank 99th
+// percentile of |e| (the ceil(0.99 n)-th smallest) and max |e|; all 0 when no pixel counts. The heat
+// colour stays the mean |V_left - V_right| (unchanged pictures; it also shows a pixel whose rays differ
+// in opposite directions).
 struct ComparisonImage {
   int width = 0, height = 0;
   std::vector<uint8_t> rgb;
-  double maxDifference = 0;        // max over pixels of the mean |V_left - V_right|
+  double maxDifference = 0;        // max over pixels (not magenta) of the mean |V_left - V_right|
   size_t mismatchedPixels = 0;     // magenta pixels
+  size_t geometryPixels = 0;       // pixels with at least one ray on geometry in both
+  double rms = 0, mean = 0, p99 = 0, maxAbs = 0;  // of e over the geometry pixels
 };
 ComparisonImage composeComparison(const PreviewImage& left, const PreviewImage& right, double heatScale,
                                   const std::string& leftLabel, const std::string& rightLabel);

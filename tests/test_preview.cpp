@@ -1,18 +1,21 @@
-// `aobake preview` (bake/preview_render.h): an open floor renders at the documented lit value, a floor
-// corner is darker, the same camera gives the same bytes (any thread count), and a manifest compared
-// with itself shows a zero difference.
+// `aobake preview` (bake/preview_render.h, bake/preview_cameras.h): an open floor renders at the
+// documented lit value, a floor corner is darker, the same camera gives the same bytes (any thread
+// count), a manifest compared with itself shows a zero difference, the screen-space figures of a known
+// difference, and the six named views.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <regex>
+#include <set>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
 #include "bake/block_bake.h"
 #include "bake/level_assembly.h"
+#include "bake/preview_cameras.h"
 #include "bake/preview_render.h"
 #include "cli_runner.h"
 #include "formats/gltf_writer.h"
@@ -293,4 +296,321 @@ TEST(Preview, BadOptionsAndInputs) {
   EXPECT_EQ(runAobake("preview " + q(dir / "other.json") + " -o " + q(dir / "x.png")).code, 3);
   writeText(dir / "broken.json", "{\"version\": 1, \"blocks\": {\"a\": \"nope.bake.json\"}, \"instances\": [{\"block\": \"a\"}]}");
   EXPECT_EQ(runAobake("preview " + q(dir / "broken.json") + " -o " + q(dir / "x.png")).code, 3);
+}
+
+// ---- Screen-space figures (DESIGN.md 5) ----
+
+namespace {
+
+// A hand-made render of W x H pixels with K x K = 4 rays each, all NaN (missing) until set.
+PreviewImage blankImage(int w, int h) {
+  PreviewImage img;
+  img.width = w, img.height = h, img.supersample = 2;
+  img.rgb.assign(size_t(w) * h * 3, 0);
+  img.samples.assign(size_t(w) * h * 4, NAN);
+  return img;
+}
+
+void setRays(PreviewImage& img, size_t pixel, std::initializer_list<float> v) {
+  size_t k = 0;
+  for (float x : v) img.samples[pixel * 4 + k++] = x;
+}
+
+}  // namespace
+
+TEST(Preview, ScreenSpaceFiguresOfAKnownDifference) {
+  // 20 x 10 pixels. Values are multiples of 1/256 (exact in float and double), so every sum below is
+  // exact and the expected figures need no tolerance beyond the final division and square root.
+  PreviewImage L = blankImage(20, 10), R = blankImage(20, 10);
+  // Pixels 0..99: all four rays hit in both; e = +p/256 for even p, -p/256 for odd p.
+  for (size_t p = 0; p < 100; ++p) {
+    const float d = float(p) / 256 * (p % 2 ? -1.0f : 1.0f);
+    setRays(L, p, {0.5f, 0.5f, 0.5f, 0.5f});
+    setRays(R, p, {0.5f - d, 0.5f - d, 0.5f - d, 0.5f - d});
+  }
+  // Pixels 100..149 miss in both: not counted. Pixel 150: two rays hit in both (differences +0.25 and
+  // -0.125), one misses in both, one hits on the left only (magenta): counted, e = 0.0625 = 16/256 from
+  // its two rays alone. Pixels 151..199 hit on the left only: magenta, not counted.
+  setRays(L, 150, {0.75f, 0.25f, NAN, 0.5f});
+  setRays(R, 150, {0.5f, 0.375f, NAN, NAN});
+  for (size_t p = 151; p < 200; ++p) setRays(L, p, {0.5f, 0.5f, 0.5f, 0.5f});
+  ComparisonImage c = composeComparison(L, R, 0.1, "a", "b");
+  EXPECT_EQ(c.geometryPixels, 101u);
+  EXPECT_EQ(c.mismatchedPixels, 50u);
+  // |e| sorted: 0, 1, ..., 16, 16, 17, ..., 99 (/256), 101 values; the nearest rank ceil(0.99 * 101) =
+  // 100 is the 100th smallest, 98/256.
+  EXPECT_EQ(c.p99, 98.0 / 256);
+  EXPECT_EQ(c.maxAbs, 99.0 / 256);
+  // Sum of e^2 = (0^2 + ... + 99^2 + 16^2) / 256^2 = (328350 + 256) / 65536; the signed sum: the 50 even
+  // p add 2450, the 50 odd p subtract 2500, pixel 150 adds 16: -34 / 256.
+  EXPECT_DOUBLE_EQ(c.rms, std::sqrt(328606.0 / 65536 / 101));
+  EXPECT_DOUBLE_EQ(c.mean, -34.0 / 256 / 101);
+  // The heat map keeps the mean |difference| (pixel 150 is magenta, so it is left out of that max).
+  EXPECT_EQ(c.maxDifference, 99.0 / 256);
+
+  // One counted pixel: p99 and max are its |e|, RMS too.
+  PreviewImage A = blankImage(2, 1), B = blankImage(2, 1);
+  setRays(A, 0, {0.25f, NAN, NAN, NAN});
+  setRays(B, 0, {0.75f, NAN, NAN, NAN});
+  c = composeComparison(A, B, 0.1, "a", "b");
+  EXPECT_EQ(c.geometryPixels, 1u);
+  EXPECT_EQ(c.rms, 0.5);
+  EXPECT_EQ(c.p99, 0.5);
+  EXPECT_EQ(c.maxAbs, 0.5);
+  EXPECT_EQ(c.mean, -0.5);
+  // No pixel on geometry in both: every figure 0 (never NaN), no pixel counted.
+  c = composeComparison(blankImage(3, 2), blankImage(3, 2), 0.1, "a", "b");
+  EXPECT_EQ(c.geometryPixels, 0u);
+  EXPECT_EQ(c.rms, 0.0);
+  EXPECT_EQ(c.p99, 0.0);
+  EXPECT_EQ(c.maxAbs, 0.0);
+  EXPECT_EQ(c.mean, 0.0);
+}
+
+// ---- Named views ----
+
+namespace {
+
+// One room in memory (no maps: V = 1): an 8 x 8 m room (inner faces at |x|, |z| = 3.9, walls 3 m high,
+// 0.2 m thick) with a 1.2 m doorway in its south (+z) wall, a 0.4 m pillar in the middle and a crate
+// (a second block, twice) in the north-east corner, on a 16 x 16 m ground slab (top y = 0) that runs
+// 4 m past the walls: places to stand outside the room too, so the eye's rule must pick the inside.
+PreviewScene roomScene(double scale = 1.0) {
+  PreviewScene scene;
+  BlockMesh room;
+  addBox(room, {-8, -0.2f, -8}, {8, 0, 8}, false);
+  addBox(room, {-4.1f, 0, -4.1f}, {4.1f, 3, -3.9f}, false);  // north
+  addBox(room, {-4.1f, 0, -3.9f}, {-3.9f, 3, 3.9f}, false);  // west
+  addBox(room, {3.9f, 0, -3.9f}, {4.1f, 3, 3.9f}, false);    // east
+  addBox(room, {-4.1f, 0, 3.9f}, {-0.6f, 3, 4.1f}, false);   // south, west of the doorway
+  addBox(room, {0.6f, 0, 3.9f}, {4.1f, 3, 4.1f}, false);     // south, east of the doorway
+  addBox(room, {-0.2f, 0, -0.2f}, {0.2f, 3, 0.2f}, false);   // pillar
+  BlockMesh crate;
+  addBox(crate, {-0.5f, 0, -0.5f}, {0.5f, 1, 0.5f}, false);
+  scene.blocks.push_back({"room", std::move(room)});
+  scene.blocks.push_back({"crate", std::move(crate)});
+  const glm::dmat4 s = glm::scale(glm::dmat4(1.0), glm::dvec3(scale));
+  scene.instances.push_back({"room", 0, s, -1});
+  scene.instances.push_back({"crate-a", 1, s * glm::translate(glm::dmat4(1.0), glm::dvec3(3.2, 0, -3.2)), -1});
+  scene.instances.push_back({"crate-b", 1, s * glm::translate(glm::dmat4(1.0), glm::dvec3(3.2, 1, -3.2)), -1});
+  return scene;
+}
+
+// The fraction of pixels on geometry of a small render with this camera.
+double geometryFraction(const PreviewScene& scene, const PreviewCamera& cam) {
+  PreviewOptions o;
+  o.width = 96, o.height = 54, o.supersample = 1;
+  o.camera = cam;
+  PreviewImage img = renderPreview(scene, o);
+  return double(img.hitPixels) / (96.0 * 54.0);
+}
+
+glm::dvec3 viewDirection(const PreviewCamera& c) { return glm::normalize(c.target - c.eye); }
+
+}  // namespace
+
+TEST(Preview, ViewNames) {
+  const std::vector<std::string> want = {"se", "sw", "nw", "ne", "top", "eye"};
+  EXPECT_EQ(previewViewNames(), want);
+  ASSERT_EQ(previewViews().size(), 6u);
+  for (size_t k = 0; k < want.size(); ++k) {
+    EXPECT_EQ(previewViewName(previewViews()[k]), want[k]);
+    EXPECT_EQ(parsePreviewView(want[k]), previewViews()[k]);
+  }
+  EXPECT_FALSE(parsePreviewView("NE"));
+  EXPECT_FALSE(parsePreviewView(""));
+}
+
+TEST(Preview, ThreeQuarterAndTopViews) {
+  const PreviewScene scene = roomScene();
+  const std::vector<glm::dvec3> corners = sceneCorners(scene);
+  const double aspect = 16.0 / 9.0;
+  // se is automaticCamera bit for bit (the pictures of `preview` without --view keep their camera).
+  const PreviewCamera se = previewViewCamera(PreviewView::SouthEast, scene, corners, aspect, 40);
+  const PreviewCamera automatic = automaticCamera(corners, aspect, 40);
+  EXPECT_EQ(std::memcmp(&se, &automatic, sizeof se), 0) << formatCamera(se) << " vs " << formatCamera(automatic);
+  // The four three-quarter views: 35 degrees up, from their compass corner (north = -z, east = +x).
+  const struct {
+    PreviewView v;
+    double sx, sz;  // signs of the eye's side
+  } quarter[] = {{PreviewView::SouthEast, 1, 1}, {PreviewView::SouthWest, -1, 1}, {PreviewView::NorthWest, -1, -1},
+                 {PreviewView::NorthEast, 1, -1}};
+  for (const auto& q : quarter) {
+    const PreviewCamera c = previewViewCamera(q.v, scene, corners, aspect, 40);
+    const glm::dvec3 back = -viewDirection(c);
+    const std::string name = previewViewName(q.v);
+    EXPECT_NEAR(std::asin(back.y), glm::radians(35.0), 1e-9) << name;
+    EXPECT_NEAR(back.x * q.sx, back.z * q.sz, 1e-9) << name;  // azimuth on the diagonal
+    EXPECT_GT(back.x * q.sx, 0) << name;
+    EXPECT_EQ(c.fovY, 40) << name;
+  }
+  // Top: straight down, every corner inside the 95% frame (the picture's right is +x, its up is -z).
+  const PreviewCamera top = previewViewCamera(PreviewView::Top, scene, corners, aspect, 40);
+  const glm::dvec3 f = viewDirection(top);
+  EXPECT_EQ(f, glm::dvec3(0, -1, 0));
+  const double t = std::tan(glm::radians(20.0));
+  double fill = 0;
+  for (const auto& p : corners) {
+    const glm::dvec3 q = p - top.eye;
+    const double z = -q.y, x = std::fabs(q.x / z) / (t * aspect), y = std::fabs(q.z / z) / t;
+    ASSERT_GT(z, 0);
+    EXPECT_LE(x, 0.95 + 1e-9);
+    EXPECT_LE(y, 0.95 + 1e-9);
+    fill = std::max({fill, x, y});
+  }
+  EXPECT_NEAR(fill, 0.95, 1e-9);  // framed tightly, as automaticCamera
+}
+
+TEST(Preview, EyeViewStandsInsideTheLevel) {
+  const PreviewScene scene = roomScene();
+  const std::vector<glm::dvec3> corners = sceneCorners(scene);
+  std::vector<std::string> said;
+  const LogFn log = [&](const std::string& l) { said.push_back(l); };
+  const PreviewCamera eye = previewViewCamera(PreviewView::Eye, scene, corners, 16.0 / 9.0, 40, log);
+  EXPECT_TRUE(said.empty());  // no fallback
+  // Inside the walls (inner faces at 3.9) with a body's clearance, although the ground slab runs 4 m
+  // outside them: the most enclosed place wins.
+  EXPECT_LT(std::fabs(eye.eye.x), 3.9 - 0.3 + 1e-6) << formatCamera(eye);
+  EXPECT_LT(std::fabs(eye.eye.z), 3.9 - 0.3 + 1e-6) << formatCamera(eye);
+  // 1.7 m above the floor (y = 0; the float rays put it within a few ulps of 1.7).
+  EXPECT_NEAR(eye.eye.y, kEyeHeight, 1e-5) << formatCamera(eye);
+  // 10 degrees down, 60 degrees field of view, looking along one of the 16 horizontal azimuths.
+  const glm::dvec3 d = viewDirection(eye);
+  EXPECT_NEAR(std::asin(-d.y), glm::radians(kEyePitchDown), 1e-9);
+  EXPECT_EQ(eye.fovY, kEyeFovY);
+  const double az = std::atan2(d.z, d.x) / glm::radians(22.5);
+  EXPECT_NEAR(az, std::round(az), 1e-9);
+  // Deterministic: the same camera again, bit for bit.
+  const PreviewCamera again = previewViewCamera(PreviewView::Eye, scene, corners, 16.0 / 9.0, 40);
+  EXPECT_EQ(std::memcmp(&eye, &again, sizeof eye), 0);
+
+  // A scene lower than a storey (a 1.2 m tile 0.05 m thick with a 0.5 m crate, 0.55 m in all): the
+  // eye is kEyeShare of that above the floor (0.3025 m), under the crate's top, and looks at the crate.
+  PreviewScene small;
+  BlockMesh tile, crate;
+  addBox(tile, {-0.6f, -0.05f, -0.6f}, {0.6f, 0, 0.6f}, false);
+  addBox(crate, {-0.25f, 0, -0.25f}, {0.25f, 0.5f, 0.25f}, false);
+  small.blocks.push_back({"tile", std::move(tile)});
+  small.blocks.push_back({"crate", std::move(crate)});
+  small.instances.push_back({"tile", 0, glm::dmat4(1.0), -1});
+  small.instances.push_back({"crate", 1, glm::dmat4(1.0), -1});
+  said.clear();
+  const PreviewCamera low = previewViewCamera(PreviewView::Eye, small, sceneCorners(small), 16.0 / 9.0, 40, log);
+  EXPECT_TRUE(said.empty());
+  EXPECT_NEAR(low.eye.y, kEyeShare * 0.55, 1e-6) << formatCamera(low);
+  EXPECT_GT(geometryFraction(small, low), 0.3);
+
+  // A lone wall: no floor to stand on; the low outside view (azimuth 45, elevation 10) and a warning.
+  PreviewScene wall;
+  BlockMesh w;
+  addBox(w, {-2, 0, -0.1f}, {2, 3, 0.1f}, false);
+  wall.blocks.push_back({"wall", std::move(w)});
+  wall.instances.push_back({"wall", 0, glm::dmat4(1.0), -1});
+  said.clear();
+  const PreviewCamera outside = previewViewCamera(PreviewView::Eye, wall, sceneCorners(wall), 16.0 / 9.0, 40, log);
+  ASSERT_EQ(said.size(), 1u);
+  EXPECT_NE(said[0].find("eye view"), std::string::npos) << said[0];
+  const glm::dvec3 back = -viewDirection(outside);
+  EXPECT_NEAR(std::asin(back.y), glm::radians(10.0), 1e-9);
+  EXPECT_NEAR(back.x, back.z, 1e-9);
+  EXPECT_EQ(outside.fovY, 40);
+}
+
+TEST(Preview, EveryViewSeesGeometry) {
+  // The room at 1 m and at 1e-4 (DESIGN.md 6: blocks of 1e-4 m), and a million metres away: every
+  // view shows geometry. The framed views fit the 16 m ground slab into 95% of the frame (a diamond in
+  // the three-quarter views); the eye stands inside the room looking down across its floor.
+  const glm::dmat4 far = glm::translate(glm::dmat4(1.0), glm::dvec3(1e6, 0, -1e6));
+  for (const double scale : {1.0, 1e-4, -1.0}) {
+    PreviewScene scene = roomScene(scale < 0 ? 1.0 : scale);
+    if (scale < 0)
+      for (auto& inst : scene.instances) inst.transform = far * inst.transform;
+    const std::vector<glm::dvec3> corners = sceneCorners(scene);
+    for (PreviewView v : previewViews()) {
+      const PreviewCamera c = previewViewCamera(v, scene, corners, 96.0 / 54.0, 40);
+      const double got = geometryFraction(scene, c);
+      // Measured at all three: the three-quarter views 0.33, top 0.41, eye 0.86 (the sky above the far
+      // walls). A camera that misses the scene or frames a corner of it falls far below these bounds.
+      EXPECT_GT(got, v == PreviewView::Eye ? 0.7 : 0.25) << previewViewName(v) << " at scale " << scale << ": " << formatCamera(c);
+    }
+  }
+}
+
+TEST(Preview, ViewsWriteSixPicturesWithTheirFigures) {
+  Kit k = makeKit("preview-views");
+  const fs::path out = k.dir / "pics" / "cmp.png";
+  const std::string common = "preview " + q(k.manifest) + " --size 96x54 -o " + q(out);
+  RunResult r = runAobake(common + " --compare " + q(k.manifest) + " --views --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(out));  // only the six
+  const json j = json::parse(r.out);  // stdout holds the JSON alone
+  ASSERT_EQ(j["views"].size(), 6u);
+  std::vector<std::string> cameras;
+  for (size_t v = 0; v < 6; ++v) {
+    const json& e = j["views"][v];
+    const std::string name = previewViewNames()[v];
+    EXPECT_EQ(e["name"], name);
+    const fs::path file = k.dir / "pics" / ("cmp-" + name + ".png");
+    EXPECT_EQ(e["output"], file.string());
+    PngRgb8 png = readPng8Rgb(file);
+    EXPECT_EQ(png.width, 3 * 96) << name;
+    // The manifest against itself: exactly 0 over a non-zero number of pixels, no geometry mismatch.
+    EXPECT_GT(e["pixels"].get<size_t>(), 96u * 54 / 4) << name;
+    EXPECT_EQ(e["pixels"], e["hitPixels"]) << name;
+    EXPECT_EQ(e["rms"].get<double>(), 0.0) << name;
+    EXPECT_EQ(e["p99"].get<double>(), 0.0) << name;
+    EXPECT_EQ(e["maxAbs"].get<double>(), 0.0) << name;
+    EXPECT_EQ(e["mismatchedPixels"], 0) << name;
+    cameras.push_back(e["camera"]);
+  }
+  EXPECT_EQ(j["mean"]["views"], 6);
+  EXPECT_EQ(j["mean"]["rms"].get<double>(), 0.0);
+  EXPECT_NE(r.err.find("screen-space |V1 - V2|, mean over 6 views: RMS 0, p99 0, max 0"), std::string::npos) << r.err;
+  // Six different cameras; se is the camera of a plain comparison (the automatic one, both scenes).
+  EXPECT_EQ(std::set<std::string>(cameras.begin(), cameras.end()).size(), 6u);
+  RunResult plain = runAobake(common + " --compare " + q(k.manifest) + " --json");
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  const json p = json::parse(plain.out);
+  ASSERT_EQ(p["views"].size(), 1u);
+  EXPECT_EQ(p["views"][0]["name"], "se");
+  EXPECT_EQ(p["views"][0]["camera"], cameras[0]);
+  EXPECT_NE(plain.err.find("screen-space |V1 - V2| over " + std::to_string(p["views"][0]["pixels"].get<size_t>()) +
+                           " geometry pixels: RMS 0, p99 0, max 0"),
+            std::string::npos)
+      << plain.err;
+
+  // Without --compare: the pictures and cameras, no figures; a --view picture is that view's, and the
+  // eye view gives the same bytes for any thread count.
+  RunResult alone = runAobake(common + " --views --json -q");
+  ASSERT_EQ(alone.code, 0) << alone.err;
+  const json a = json::parse(alone.out);
+  ASSERT_EQ(a["views"].size(), 6u);
+  EXPECT_FALSE(a.contains("mean"));
+  EXPECT_FALSE(a["views"][5].contains("rms"));
+  EXPECT_EQ(a["views"][5]["camera"], cameras[5]);
+  EXPECT_EQ(readPng8Rgb(k.dir / "pics" / "cmp-eye.png").width, 96);
+  const fs::path e1 = k.dir / "eye1.png", e2 = k.dir / "eye2.png";
+  RunResult v1 = runAobake("preview " + q(k.manifest) + " --size 96x54 --view eye --threads 1 -o " + q(e1));
+  ASSERT_EQ(v1.code, 0) << v1.err;
+  EXPECT_NE(v1.err.find("camera: " + cameras[5] + " "), std::string::npos) << v1.err;
+  ASSERT_EQ(runAobake("preview " + q(k.manifest) + " --size 96x54 --view eye --threads 2 -o " + q(e2)).code, 0);
+  EXPECT_EQ(readAll(e1), readAll(e2));
+  EXPECT_EQ(readAll(e1), readAll(k.dir / "pics" / "cmp-eye.png"));
+}
+
+TEST(Preview, ViewOptionsAreChecked) {
+  fs::path dir = scratchDir("preview-view-options");
+  BlockMesh floor;
+  addQuad(floor, {-1, 0, -1}, {0, 0, 2}, {2, 0, 0});
+  writeGlb(dir / "tile.glb", floor);
+  const std::string in = "preview " + q(dir / "tile.glb") + " -q --size 16x9 -o " + q(dir / "x.png");
+  for (const char* bad : {"--view north", "--view", "--view SE", "--view top --camera 1,2,3,0,0,0,40", "--views --camera 1,2,3,0,0,0,40",
+                          "--view eye --views"}) {
+    RunResult r = runAobake(in + " " + bad);
+    EXPECT_EQ(r.code, 2) << bad << ": " << r.err;
+  }
+  // The message names the choices.
+  RunResult r = runAobake(in + " --view north");
+  EXPECT_NE(r.err.find("eye"), std::string::npos) << r.err;
+  for (const std::string& v : previewViewNames()) EXPECT_EQ(runAobake(in + " --view " + v).code, 0) << v;
 }
