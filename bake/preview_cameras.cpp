@@ -41,9 +41,8 @@ constexpr double kClearance = 0.3;  // metres at kEyeHeight: how far a body keep
 struct Candidate {
   glm::vec3 eye{0.0f};  // level space
   int hits = 0;         // sight rays that met geometry
-  double meanHit = 0;   // their mean distance
-  int longest = -1;     // the sight ray with the longest hit
-  float longestT = 0;
+  int longest = -1;     // the sight ray with the longest hit (the first of equals)
+  float longestT = 0;   // its distance
 };
 
 // The eye rule of preview_cameras.h, steps 1 to 4; nullopt when no place qualifies.
@@ -90,7 +89,7 @@ std::optional<PreviewCamera> eyeInside(const PreviewScene& scene, const glm::dve
   for (const auto& [b, n] : counts)
     if (n > most) most = n, floorBin = b;
 
-  // Step 4: the most enclosed, then the most open floor place with room to stand.
+  // Step 4: the most enclosed floor place with room to stand, then the one with the longest view.
   const float clearance = float(kClearance * h / kEyeHeight);
   std::optional<Candidate> best;
   for (const auto& p : places) {
@@ -98,19 +97,17 @@ std::optional<PreviewCamera> eyeInside(const PreviewScene& scene, const glm::dve
     Candidate c;
     c.eye = p + glm::vec3(0, hf, 0);
     bool tooClose = false;
-    double sum = 0;
     for (int k = 0; k < kSightRays && !tooClose; ++k) {
       const double az = glm::radians(360.0 * k / kSightRays);
       const glm::vec3 dir(float(std::cos(az)), 0.0f, float(std::sin(az)));
       const auto hit = tracer.nearest(c.eye, dir, 0.0f, INFINITY);
       if (!hit) continue;
       tooClose = hit->t < clearance;
-      ++c.hits, sum += hit->t;
+      ++c.hits;
       if (hit->t > c.longestT) c.longestT = hit->t, c.longest = k;
     }
     if (tooClose || c.hits == 0) continue;
-    c.meanHit = sum / c.hits;
-    if (!best || c.hits > best->hits || (c.hits == best->hits && c.meanHit > best->meanHit)) best = c;
+    if (!best || c.hits > best->hits || (c.hits == best->hits && c.longestT > best->longestT)) best = c;
   }
   if (!best) return std::nullopt;
 

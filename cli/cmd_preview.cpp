@@ -108,13 +108,8 @@ int runPreview(const PreviewArgs& a, const Context&) {
   if (!a.camera.empty()) opt.camera = parseCamera(a.camera);
   if (a.supersample < 1 || a.supersample > 8) throw UsageError("--ss must be 1..8");
   if (!(a.heatScale > 0) || !std::isfinite(a.heatScale)) throw UsageError("--heat-scale must be a positive number");
-  // CLI11 checks these too (IsMember, excludes); kept here so that the library's callers of this
-  // function cannot get past them either.
-  std::optional<PreviewView> view;
-  if (!a.view.empty() && !(view = parsePreviewView(a.view)))
-    throw UsageError("--view: unknown view \"" + a.view + "\" (the views: " + joinNames() + ")");
-  if ((view || a.views) && opt.camera) throw UsageError("--camera excludes --view and --views");
-  if (view && a.views) throw UsageError("--view excludes --views");
+  // CLI11 has checked --view's name (IsMember) and that --camera, --view and --views exclude each other.
+  const std::optional<PreviewView> view = a.view.empty() ? std::nullopt : parsePreviewView(a.view);
   opt.supersample = a.supersample;
   opt.aoOnly = a.aoOnly;
   opt.sunShadows = !a.noShadows;

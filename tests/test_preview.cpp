@@ -12,6 +12,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
+#include <tbb/global_control.h>
 
 #include "bake/block_bake.h"
 #include "bake/level_assembly.h"
@@ -516,6 +517,22 @@ TEST(Preview, EyeViewStandsInsideTheLevel) {
   EXPECT_EQ(outside.fovY, 40);
 }
 
+TEST(Preview, EyeViewIsTheSameForAnyThreadCount) {
+  // The eye's search is serial and the render is per pixel: one thread and two give the same camera and
+  // the same bytes.
+  const PreviewScene scene = roomScene();
+  auto run = [&](int threads) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+    PreviewOptions o;
+    o.width = 64, o.height = 36;
+    o.camera = previewViewCamera(PreviewView::Eye, scene, sceneCorners(scene), 64.0 / 36.0, 40);
+    return renderPreview(scene, o);
+  };
+  const PreviewImage a = run(1), b = run(2);
+  EXPECT_EQ(std::memcmp(&a.camera, &b.camera, sizeof a.camera), 0) << formatCamera(a.camera) << " vs " << formatCamera(b.camera);
+  EXPECT_EQ(a.rgb, b.rgb);
+}
+
 TEST(Preview, EveryViewSeesGeometry) {
   // The room at 1 m and at 1e-4 (DESIGN.md 6: blocks of 1e-4 m), and a million metres away: every
   // view shows geometry. The framed views fit the 16 m ground slab into 95% of the frame (a diamond in
@@ -579,8 +596,7 @@ TEST(Preview, ViewsWriteSixPicturesWithTheirFigures) {
             std::string::npos)
       << plain.err;
 
-  // Without --compare: the pictures and cameras, no figures; a --view picture is that view's, and the
-  // eye view gives the same bytes for any thread count.
+  // Without --compare: the pictures and cameras, no figures; a --view picture is that view's.
   RunResult alone = runAobake(common + " --views --json -q");
   ASSERT_EQ(alone.code, 0) << alone.err;
   const json a = json::parse(alone.out);
@@ -589,13 +605,11 @@ TEST(Preview, ViewsWriteSixPicturesWithTheirFigures) {
   EXPECT_FALSE(a["views"][5].contains("rms"));
   EXPECT_EQ(a["views"][5]["camera"], cameras[5]);
   EXPECT_EQ(readPng8Rgb(k.dir / "pics" / "cmp-eye.png").width, 96);
-  const fs::path e1 = k.dir / "eye1.png", e2 = k.dir / "eye2.png";
-  RunResult v1 = runAobake("preview " + q(k.manifest) + " --size 96x54 --view eye --threads 1 -o " + q(e1));
-  ASSERT_EQ(v1.code, 0) << v1.err;
-  EXPECT_NE(v1.err.find("camera: " + cameras[5] + " "), std::string::npos) << v1.err;
-  ASSERT_EQ(runAobake("preview " + q(k.manifest) + " --size 96x54 --view eye --threads 2 -o " + q(e2)).code, 0);
-  EXPECT_EQ(readAll(e1), readAll(e2));
-  EXPECT_EQ(readAll(e1), readAll(k.dir / "pics" / "cmp-eye.png"));
+  const fs::path single = k.dir / "eye.png";
+  RunResult one = runAobake("preview " + q(k.manifest) + " --size 96x54 --view eye -o " + q(single));
+  ASSERT_EQ(one.code, 0) << one.err;
+  EXPECT_NE(one.err.find("camera: " + cameras[5] + " "), std::string::npos) << one.err;
+  EXPECT_EQ(readAll(single), readAll(k.dir / "pics" / "cmp-eye.png"));
 }
 
 TEST(Preview, ViewOptionsAreChecked) {
