@@ -26,10 +26,10 @@
 // 4. From each floor place the eye E = place + h up casts 16 horizontal rays (every 22.5 degrees).
 //    A place whose rays meet geometry closer than 0.3 m (a body's half width; scaled by h / kEyeHeight)
 //    is too close to a wall; one whose rays all miss sees nothing. The eye stands where most rays meet
-//    geometry (the most enclosed: inside the level, not outside its outer walls nor in a doorway), then
-//    where the longest of them is longest, and looks along that ray, pitched down: a view across the
-//    level (from a room's corner across to the opposite one, or through doorways into the next rooms)
-//    that shows wall feet, floors at grazing angles and the seams between blocks.
+//    geometry (the most enclosed: inside the level, not outside its outer walls), then where the
+//    longest of them is longest, and looks along that ray, pitched down: a view across the level (from
+//    a room's corner across to the opposite one, or through doorways into the next rooms) that shows
+//    wall feet, floors at grazing angles and the seams between blocks.
 // 5. No such place (a lone block, a scene of props with nothing around them): a low view from outside,
 //    framedCamera at azimuth 45 and elevation 10 degrees with the given field of view; `log` says so.
 // When comparing, the eye searches the first scene (the two normally share their geometry) and the box

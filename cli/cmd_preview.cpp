@@ -96,9 +96,10 @@ std::string fig(double v) {
   return buf;
 }
 
-std::string screenSpaceLine(size_t pixels, double rms, double p99, double maxAbs, const std::string& over) {
-  return "screen-space |V1 - V2| over " + over + std::to_string(pixels) + " geometry pixels: RMS " + fig(rms) + ", p99 " +
-         fig(p99) + ", max " + fig(maxAbs);
+// The screen-space error of one comparison (ComparisonImage, DESIGN.md 5).
+std::string screenSpaceLine(const ComparisonImage& c) {
+  return "screen-space |V1 - V2| over " + std::to_string(c.geometryPixels) + " geometry pixels: RMS " + fig(c.rms) + ", p99 " +
+         fig(c.p99) + ", max " + fig(c.maxAbs);
 }
 
 int runPreview(const PreviewArgs& a, const Context&) {
@@ -180,7 +181,7 @@ int runPreview(const PreviewArgs& a, const Context&) {
       std::string msg = line;
       if (c.mismatchedPixels) msg += ", " + std::to_string(c.mismatchedPixels) + " pixels where the geometry differs (magenta)";
       term.info(msg);
-      term.info((a.views ? "  " : "") + screenSpaceLine(c.geometryPixels, c.rms, c.p99, c.maxAbs, ""));
+      term.info((a.views ? "  " : "") + screenSpaceLine(c));
       if (!c.geometryPixels)
         term.warn("view " + shot.name + ": no pixel shows geometry in both inputs; its screen-space figures are 0 and left out of the mean");
       j["compareHitPixels"] = right.hitPixels;
