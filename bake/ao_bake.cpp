@@ -58,6 +58,7 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
   const uint32_t batch = std::min(cap, uint32_t(std::max(1, opt.batch)));
   const float tfar = opt.distance > 0 ? opt.distance : 0.0f;
   const float scale = target.originScale;
+  const float contact = opt.contactDistance > 0 ? opt.contactDistance : 0.0f;
   RTCScene rs = target.scene;
   const glm::dmat3 normalMatrix = glm::inverseTranspose(glm::dmat3(target.toScene));
   std::vector<uint8_t> capped(N, 0);
@@ -80,7 +81,7 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
           Hit h = traceRay(rs, ctx, org, dir, tfar);
           if (h.hit) {
             ++hits;
-            back += target.isBackface(h, dir);
+            back += h.t < contact || target.isBackface(h, dir);
           }
         }
       };

@@ -27,13 +27,16 @@ struct AoBakeOptions {
   float distance = 1.0f;       // ray distance D in metres; INFINITY = unbounded
   uint64_t seed = 0;           // user seed; per-texel seeds are hashed from (texel, seed)
   double insideThreshold = 0.5;  // texels whose rays hit back faces more often than this are "inside"
+  float contactDistance = 0.0f;  // > 0: a hit nearer than this counts towards "inside" like a back face
+                                 // (the reference's enclosed texels, DESIGN.md 5); 0 = back faces only
 };
 
 struct AoBakeResult {
   std::vector<float> visibility;   // W*H: V = 1 - AO for covered texels, 1 elsewhere
   std::vector<float> stdError;     // W*H: estimated standard error (0 where not covered)
   std::vector<uint32_t> rays;      // W*H: rays cast per texel
-  std::vector<uint8_t> inside;     // W*H: 1 where most rays hit back faces (inside geometry)
+  std::vector<uint8_t> inside;     // W*H: 1 where most rays hit back faces (or, with contactDistance,
+                                   // hit back faces or nearer than it): inside geometry
   uint64_t raysCast = 0;
   double seconds = 0;
   double rmsError = 0, maxError = 0;  // over covered texels, of the estimated standard error

@@ -37,32 +37,62 @@ bool AoGrid::contains(const glm::dvec3& p) const {
   return true;
 }
 
+namespace {
+
+// The cell of a lookup at p: its lowest corner and the fractions along each axis.
+struct Cell {
+  int i0[3];
+  double t[3];
+};
+
+Cell cellAt(const AoGrid& g, const glm::dvec3& p) {
+  Cell c;
+  for (int a = 0; a < 3; ++a) {
+    double ext = double(g.bounds.hi[a]) - double(g.bounds.lo[a]);
+    double u = (g.res[a] > 1 && ext > 0) ? (p[a] - double(g.bounds.lo[a])) / ext * double(g.res[a] - 1) : 0.0;
+    u = std::clamp(u, 0.0, double(std::max(0, g.res[a] - 1)));
+    int f = std::min(int(std::floor(u)), std::max(0, g.res[a] - 2));
+    c.i0[a] = f;
+    c.t[a] = g.res[a] > 1 ? u - f : 0.0;
+  }
+  return c;
+}
+
+// Corner k (bit a of k = +1 along axis a) of a cell: its grid index and trilinear weight.
+size_t cornerIndex(const AoGrid& g, const Cell& c, int k, double& w, int ii[3]) {
+  w = 1.0;
+  for (int a = 0; a < 3; ++a) {
+    int bit = (k >> a) & 1;
+    ii[a] = std::min(c.i0[a] + bit, g.res[a] - 1);
+    w *= bit ? c.t[a] : 1.0 - c.t[a];
+  }
+  return g.index(ii[0], ii[1], ii[2]);
+}
+
+}  // namespace
+
+double AoGrid::minSpacing() const {
+  double h = 0.0;
+  for (int a = 0; a < 3; ++a)
+    if (res[a] > 1) {
+      double s = (double(bounds.hi[a]) - double(bounds.lo[a])) / double(res[a] - 1);
+      if (s > 0 && (h == 0.0 || s < h)) h = s;
+    }
+  return h;
+}
+
 bool AoGrid::sample(const glm::dvec3& p, float& outA, glm::vec3& outD) const {
   outA = 0.0f;
   outD = glm::vec3(0.0f);
   if (points() == 0 || !contains(p)) return false;
-  int i0[3];
-  double t[3];
-  for (int a = 0; a < 3; ++a) {
-    double ext = double(bounds.hi[a]) - double(bounds.lo[a]);
-    double u = (res[a] > 1 && ext > 0) ? (p[a] - double(bounds.lo[a])) / ext * double(res[a] - 1) : 0.0;
-    u = std::clamp(u, 0.0, double(std::max(0, res[a] - 1)));
-    int f = std::min(int(std::floor(u)), std::max(0, res[a] - 2));
-    i0[a] = f;
-    t[a] = res[a] > 1 ? u - f : 0.0;
-  }
+  const Cell cell = cellAt(*this, p);
   double acc = 0.0;
   glm::dvec3 dacc(0.0);
   for (int c = 0; c < 8; ++c) {
     int ii[3];
-    double w = 1.0;
-    for (int a = 0; a < 3; ++a) {
-      int bit = (c >> a) & 1;
-      ii[a] = std::min(i0[a] + bit, res[a] - 1);
-      w *= bit ? t[a] : 1.0 - t[a];
-    }
+    double w;
+    const size_t idx = cornerIndex(*this, cell, c, w, ii);
     if (w == 0.0) continue;
-    size_t idx = index(ii[0], ii[1], ii[2]);
     acc += w * double(A[idx]);
     if (hasDirection) dacc += w * glm::dvec3(d[idx]);
   }
@@ -70,6 +100,48 @@ bool AoGrid::sample(const glm::dvec3& p, float& outA, glm::vec3& outD) const {
   double len = glm::length(dacc);
   if (hasDirection && len > 1e-12) outD = glm::vec3(dacc / len);
   return true;
+}
+
+PlaneLookup AoGrid::samplePlane(const glm::dvec3& p, const glm::dvec3& n, double offset, GridSample& plane,
+                                GridSample& plain) const {
+  plane = plain = GridSample{};
+  if (!sample(p, plain.A, plain.d)) return PlaneLookup::Outside;
+  glm::dvec3 q = p;
+  if (offset != 0.0 && std::isfinite(offset))
+    for (int a = 0; a < 3; ++a) q[a] = std::clamp(p[a] + offset * n[a], double(bounds.lo[a]), double(bounds.hi[a]));
+  const Cell cell = cellAt(*this, q);
+  const double tolerance = 1e-6 * minSpacing();
+  double w[8], kept = 0.0;
+  size_t idx[8];
+  for (int k = 0; k < 8; ++k) {
+    int ii[3];
+    idx[k] = cornerIndex(*this, cell, k, w[k], ii);
+    if (!(w[k] > 0.0)) continue;
+    glm::dvec3 g = position(ii[0], ii[1], ii[2]);
+    for (int a = 0; a < 3; ++a)
+      if (res[a] == 1) g[a] = p[a];  // a one-point axis: constant along it
+    if (glm::dot(g - p, n) < -tolerance) {
+      w[k] = 0.0;  // behind the receiver's tangent plane
+      continue;
+    }
+    // An interior point (filled, no direction) in front: the receiver faces the neighbour's solid
+    // nearer than a grid cell, where only the plain lookup keeps the occlusion of the side it faces.
+    if (hasDirection && A[idx[k]] > 0.0f && d[idx[k]] == glm::vec3(0.0f)) return PlaneLookup::Facing;
+    kept += w[k];
+  }
+  if (!(kept > 0.0)) return PlaneLookup::NoCornerInFront;
+  double acc = 0.0;
+  glm::dvec3 dacc(0.0);
+  for (int k = 0; k < 8; ++k) {
+    if (w[k] == 0.0) continue;
+    const double wk = w[k] / kept, a = double(A[idx[k]]);
+    acc += wk * a;
+    if (hasDirection) dacc += (wk * a) * glm::dvec3(d[idx[k]]);
+  }
+  plane.A = float(acc);
+  const double len = glm::length(dacc);
+  if (hasDirection && len > 1e-12) plane.d = glm::vec3(dacc / len);
+  return PlaneLookup::Plane;
 }
 
 }  // namespace aobake

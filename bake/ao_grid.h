@@ -16,6 +16,14 @@
 
 namespace aobake {
 
+// One lookup's result: occlusion A and unit average occluded direction d (zero when unknown).
+struct GridSample {
+  float A = 0.0f;
+  glm::vec3 d{0.0f};
+};
+
+enum class PlaneLookup { Outside, Plane, Facing, NoCornerInFront };
+
 struct AoGrid {
   glm::ivec3 res{0};            // points along x, y, z (>= 1 each)
   Box3 bounds;                  // block space, metres
@@ -33,8 +41,31 @@ struct AoGrid {
   glm::dmat4 modelToGrid() const;
   bool contains(const glm::dvec3& p) const;
   // Trilinear lookup at block-space point p, as a volume texture with texel centres on the grid points
-  // would filter it: A interpolated, d interpolated then normalized. False (A = 0) outside the box.
+  // would filter it: A interpolated, d interpolated then normalized (the thesis's lookup, `plain`).
+  // False (A = 0) outside the box.
   bool sample(const glm::dvec3& p, float& A, glm::vec3& d) const;
+  // Tangent-plane-aware lookup (`plane`, DESIGN.md 4) for a receiver at block-space point p with unit
+  // normal n (in this grid's block space). `plain` gets sample(p). `plane` gets the trilinear corners
+  // taken at p + offset * n (offset in metres of block space, the point clamped into the box), with no
+  // weight for the corners behind the receiver's tangent plane through p ((corner - p) . n < 0, with a
+  // tolerance of 1e-6 cell) and the others renormalized; A and A*d are interpolated with those weights
+  // (so nearly empty corners do not steer the direction) and d is normalized. Corners behind the plane
+  // carry the neighbour's occlusion of the half-space the receiver cannot see: blending them in draws
+  // dark lines along flush seams and wall feet. Along an axis of one point a corner sits at p.
+  // Returns which case applied; only with Plane is `plane` set:
+  // - Outside: p is outside the box (both samples A = 0);
+  // - Facing: a corner in front of the plane is an interior point of the neighbour (A > 0 with no
+  //   direction: filled, DESIGN.md 3.4): the receiver faces the neighbour's solid nearer than one grid
+  //   cell (a crate 2 cm from a wall), where the corners behind the plane are the only ones that hold
+  //   the occlusion of the side it faces. Use `plain`;
+  // - NoCornerInFront: no corner with weight lies in front of the plane (only rounding or a degenerate
+  //   normal gets there; p inside the cell always has one). Use `plain`: finite, as dark as the
+  //   neighbour is there.
+  PlaneLookup samplePlane(const glm::dvec3& p, const glm::dvec3& n, double offset, GridSample& plane,
+                          GridSample& plain) const;
+  // The smallest spacing between grid points along an axis with more than one point (metres of block
+  // space; 0 when every axis has one point).
+  double minSpacing() const;
 };
 
 // Grid resolution for a box: `points` along the longest axis, the other axes in proportion (>= 2).

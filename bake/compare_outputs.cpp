@@ -34,12 +34,41 @@ std::vector<uint8_t> readMask(const fs::path& file, int w, int h) {
   return m;
 }
 
-// Leaves out the texels the truth B finds (nearly) fully occluded, when asked.
-void hideDark(std::vector<uint8_t>& mask, const std::vector<float>& B, double below) {
-  if (!(below > 0)) return;
-  if (mask.empty()) mask.assign(B.size(), 1);
-  for (size_t i = 0; i < B.size(); ++i)
-    if (B[i] < below) mask[i] = 0;
+// B's hidden mask (channel Y > 1/2 = hidden), from the reference.
+std::vector<uint8_t> readHidden(const fs::path& file, int w, int h) {
+  ExrImage img = readExr(file);
+  const std::vector<float>* Y = img.plane("Y");
+  if (!Y) throw InputError(pathString(file) + ": not a hidden mask (no channel Y)");
+  if (img.width != w || img.height != h) throw InputError(pathString(file) + ": the hidden mask's size differs from the maps'");
+  std::vector<uint8_t> m(Y->size());
+  for (size_t i = 0; i < m.size(); ++i) m[i] = (*Y)[i] > 0.5f;
+  return m;
+}
+
+// The visible texels: covered, not hidden by B's mask, and B not below `below` (when > 0). Counts what
+// each rule left out.
+std::vector<uint8_t> visibleTexels(const std::vector<uint8_t>& covered, const std::vector<uint8_t>& hidden,
+                                   const std::vector<float>& B, double below, size_t& nHidden, size_t& nBelow) {
+  std::vector<uint8_t> v(B.size());
+  for (size_t i = 0; i < B.size(); ++i) {
+    bool c = covered.empty() || covered[i];
+    if (c && !hidden.empty() && hidden[i]) ++nHidden, c = false;
+    if (c && below > 0 && B[i] < below) ++nBelow, c = false;
+    v[i] = c;
+  }
+  return v;
+}
+
+// A sibling of an `.ao.exr` map with another suffix, if that file exists.
+fs::path sibling(const fs::path& map, const std::string& suffix) {
+  std::string name = pathString(map.filename());
+  const std::string ao = ".ao.exr";
+  if (name.size() > ao.size() && name.compare(name.size() - ao.size(), ao.size(), ao) == 0) {
+    fs::path s = map.parent_path() / fs::u8path(name.substr(0, name.size() - ao.size()) + suffix);
+    std::error_code ec;
+    if (fs::is_regular_file(s, ec)) return s;
+  }
+  return {};
 }
 
 bool isManifest(const fs::path& p) {
@@ -72,23 +101,22 @@ json compareOutputs(const fs::path& a, const fs::path& b, const CompareOptions& 
     if (wa != wb || ha != hb)
       throw InputError(pathString(b) + ": " + std::to_string(wb) + " x " + std::to_string(hb) + " but " + pathString(a) +
                        " is " + std::to_string(wa) + " x " + std::to_string(ha));
-    fs::path maskFile = opt.mask;
-    if (maskFile.empty()) {
-      std::string name = pathString(a.filename());
-      const std::string suffix = ".ao.exr";
-      if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
-        fs::path sibling = a.parent_path() / fs::u8path(name.substr(0, name.size() - suffix.size()) + ".position.exr");
-        std::error_code ec;
-        if (fs::is_regular_file(sibling, ec)) maskFile = sibling;
-      }
-    }
-    std::vector<uint8_t> mask;
-    if (!maskFile.empty()) mask = readMask(maskFile, wa, ha);
-    hideDark(mask, B, opt.hiddenBelow);
+    fs::path maskFile = opt.mask.empty() ? sibling(a, ".position.exr") : opt.mask;
+    fs::path hiddenFile = opt.hidden.empty() ? sibling(b, ".hidden.exr") : opt.hidden;
+    std::vector<uint8_t> covered, hidden;
+    if (!maskFile.empty()) covered = readMask(maskFile, wa, ha);
+    if (!hiddenFile.empty()) hidden = readHidden(hiddenFile, wa, ha);
+    size_t nHidden = 0, nBelow = 0;
+    const std::vector<uint8_t> mask = visibleTexels(covered, hidden, B, opt.hiddenBelow, nHidden, nBelow);
     out["mask"] = maskFile.empty() ? "none (all texels)" : pathString(maskFile);
-    MapComparison c;
-    c.add(A.data(), B.data(), mask.empty() ? nullptr : mask.data(), A.size());
+    out["hiddenMask"] = hiddenFile.empty() ? "none" : pathString(hiddenFile);
+    MapComparison c, everything;
+    c.add(A.data(), B.data(), mask.data(), A.size());
+    everything.add(A.data(), B.data(), covered.empty() ? nullptr : covered.data(), A.size());
     out["overall"] = c.stats().toJson();
+    out["all"] = everything.stats().toJson();
+    out["hiddenTexels"] = nHidden;
+    if (opt.hiddenBelow > 0) out["belowTexels"] = nBelow;
     if (!opt.heatmap.empty()) tiles.push_back(tile(A, B, mask, wa, ha, pathString(a.filename())));
   } else {
     json ma = readJsonFile(a), mb = readJsonFile(b);
@@ -98,9 +126,9 @@ json compareOutputs(const fs::path& a, const fs::path& b, const CompareOptions& 
       for (const auto& e : mb.at("instances")) inB[e.at("name").get<std::string>()] = e;
       // Coverage masks per block, from the block's position map (listed in its NAME.bake.json).
       std::map<std::string, std::vector<uint8_t>> masks;
-      MapComparison all;
+      MapComparison all, allTexels;
       json per = json::array();
-      size_t missing = 0;
+      size_t missing = 0, withMask = 0, hiddenTotal = 0, belowTotal = 0;
       for (const auto& e : ma.at("instances")) {
         const std::string name = e.at("name").get<std::string>();
         auto it = inB.find(name);
@@ -118,19 +146,32 @@ json compareOutputs(const fs::path& a, const fs::path& b, const CompareOptions& 
           json r = readJsonFile(report);
           masks[block] = readMask(report.parent_path() / fs::u8path(r.at("outputs").at("position").get<std::string>()), wa, ha);
         }
-        std::vector<uint8_t> mask = masks[block];
-        hideDark(mask, B, opt.hiddenBelow);
-        MapComparison c;
+        const std::vector<uint8_t>& covered = masks[block];
+        std::vector<uint8_t> hidden;
+        if (it->second.contains("hidden"))
+          hidden = readHidden(db / fs::u8path(it->second["hidden"].get<std::string>()), wa, ha), ++withMask;
+        size_t nHidden = 0, nBelow = 0;
+        const std::vector<uint8_t> mask = visibleTexels(covered, hidden, B, opt.hiddenBelow, nHidden, nBelow);
+        hiddenTotal += nHidden, belowTotal += nBelow;
+        MapComparison c, everything;
         c.add(A.data(), B.data(), mask.data(), A.size());
+        everything.add(A.data(), B.data(), covered.data(), A.size());
         all.add(A.data(), B.data(), mask.data(), A.size());
+        allTexels.add(A.data(), B.data(), covered.data(), A.size());
         json s = c.stats().toJson();
         s["name"] = name;
         s["block"] = block;
+        s["all"] = everything.stats().toJson();
+        s["hiddenTexels"] = nHidden;
         per.push_back(s);
         if (!opt.heatmap.empty()) tiles.push_back(tile(A, B, mask, wa, ha, name));
       }
       out["instances"] = per;
       out["overall"] = all.stats().toJson();
+      out["all"] = allTexels.stats().toJson();
+      out["hiddenTexels"] = hiddenTotal;
+      if (opt.hiddenBelow > 0) out["belowTexels"] = belowTotal;
+      out["hiddenMasks"] = withMask;
       out["unmatched"] = missing;
       if (per.empty()) throw InputError(pathString(a) + " and " + pathString(b) + " have no instance in common");
     } catch (const json::exception& e) {
@@ -138,7 +179,7 @@ json compareOutputs(const fs::path& a, const fs::path& b, const CompareOptions& 
     }
   }
   if (!opt.heatmap.empty()) {
-    writeHeatmap(opt.heatmap, tiles, opt.heatScale, "|A - B| over covered texels", tiles.size() > 1 ? 160 : 512);
+    writeHeatmap(opt.heatmap, tiles, opt.heatScale, "|A - B| over visible texels", tiles.size() > 1 ? 160 : 512);
     out["heatmap"] = pathString(opt.heatmap);
   }
   return out;

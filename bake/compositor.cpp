@@ -28,6 +28,9 @@ Box3 transformBox(const Box3& b, const glm::dmat4& m) {
   return out;
 }
 
+const char* occlusionModelName(OcclusionModel m) { return m == OcclusionModel::Simple ? "simple" : "cone"; }
+const char* gridLookupName(GridLookup l) { return l == GridLookup::Plain ? "plain" : "plane"; }
+
 namespace {
 
 // One neighbour as seen from a receiver: the relative transform (receiver block space -> neighbour
@@ -36,7 +39,9 @@ struct Neighbour {
   uint32_t instance;
   const AoGrid* grid;
   glm::dmat4 toNeighbour;   // inverse(T_j) * T_i
+  glm::dmat3 normalToNeighbour;  // inverse-transpose of its linear part: receiver normals into j's block space
   glm::dmat3 dirToWorld;    // linear(T_j)
+  double offset;            // plane lookup offset along n, metres of j's block space
 };
 
 }  // namespace
@@ -77,18 +82,21 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
       for (uint32_t j : index.overlapping(transformBox(texelBounds[inst.block], inst.transform))) {
         if (j == i || gridBoxes[j].empty()) continue;
         const CompositeInstance& other = instances[j];
-        nbs.push_back({j, blocks[other.block].grid, glm::inverse(other.transform) * inst.transform,
-                       glm::dmat3(other.transform)});
+        const AoGrid* g = blocks[other.block].grid;
+        const glm::dmat4 rel = glm::inverse(other.transform) * inst.transform;
+        nbs.push_back({j, g, rel, glm::inverseTranspose(glm::dmat3(rel)), glm::dmat3(other.transform),
+                       opt.lookupOffset * g->minSpacing()});
       }
     const glm::dmat3 normalToWorld = glm::inverseTranspose(glm::dmat3(inst.transform));
     std::vector<uint8_t> reached(nbs.size(), 0);
-    std::vector<uint64_t> rowEvaluations(size_t(B.height), 0);
+    std::vector<uint64_t> rowEvaluations(size_t(B.height), 0), rowFallbacks(size_t(B.height), 0),
+        rowFacing(size_t(B.height), 0);
     std::vector<uint8_t> rowReached(size_t(B.height) * nbs.size(), 0);
 
     if (!nbs.empty()) {
       tbb::parallel_for(tbb::blocked_range<int>(0, B.height, 4), [&](const tbb::blocked_range<int>& rows) {
         for (int y = rows.begin(); y != rows.end(); ++y) {
-          uint64_t evals = 0;
+          uint64_t evals = 0, fallbacks = 0, facing = 0;
           for (int x = 0; x < B.width; ++x) {
             const size_t t = size_t(y) * B.width + x;
             if (!B.surface[t]) continue;
@@ -100,20 +108,37 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
             for (size_t k = 0; k < nbs.size(); ++k) {
               const Neighbour& nb = nbs[k];
               const glm::dvec3 q = glm::dvec3(nb.toNeighbour * glm::dvec4(p, 1.0));
-              float A;
-              glm::vec3 d;
-              if (!nb.grid->sample(q, A, d)) continue;
-              ++evals;
-              if (!(A > 0.0f)) continue;
+              // AO_j of a grid sample: T_clip(n_w . d_w, A) (cone), or A (simple, or a grid without d).
+              auto occlusion = [&](const GridSample& g) -> double {
+                if (!(g.A > 0.0f)) return 0.0;
+                if (opt.model == OcclusionModel::Simple || !nb.grid->hasDirection) return g.A;
+                const glm::dvec3 dw = nb.dirToWorld * glm::dvec3(g.d);
+                const double dl = glm::length(dw);
+                const double c = dl > 0 ? glm::dot(nw, dw / dl) : 0.0;
+                return opt.tclipTable ? tclipTableBilinear(*opt.tclipTable, opt.tclipSize, c, g.A) : tclip(c, g.A);
+              };
+              GridSample plain;
               double ao;
-              if (opt.model == OcclusionModel::Simple || !nb.grid->hasDirection) {
-                ao = A;
+              if (opt.lookup == GridLookup::Plain) {
+                if (!nb.grid->sample(q, plain.A, plain.d)) continue;
+                ao = occlusion(plain);
               } else {
-                glm::dvec3 dw = nb.dirToWorld * glm::dvec3(d);
-                double dl = glm::length(dw);
-                double c = dl > 0 ? glm::dot(nw, dw / dl) : 0.0;
-                ao = opt.tclipTable ? tclipTableBilinear(*opt.tclipTable, opt.tclipSize, c, A) : tclip(c, A);
+                glm::dvec3 nj = nb.normalToNeighbour * glm::dvec3(B.normal[t]);
+                const double njl = glm::length(nj);
+                nj = njl > 0 ? nj / njl : glm::dvec3(0.0);
+                GridSample plane;
+                const PlaneLookup how = nb.grid->samplePlane(q, nj, nb.offset, plane, plain);
+                if (how == PlaneLookup::Outside) continue;
+                ao = occlusion(plain);
+                // Leaving out the corners behind the plane may only take away occlusion (that of the
+                // half-space the receiver cannot see): where the corners in front are darker than the
+                // plain lookup (nearer an occluder the receiver faces, e.g. a table's underside over a
+                // floor), the plain value is the better estimate.
+                if (how == PlaneLookup::Plane) ao = std::min(ao, occlusion(plane));
+                else if (how == PlaneLookup::Facing) ++facing;
+                else ++fallbacks;
               }
+              ++evals;
               if (ao > 0) {
                 v *= 1.0 - std::min(ao, 1.0);
                 rowReached[size_t(y) * nbs.size() + k] = 1;
@@ -122,6 +147,8 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
             out.visibility[t] = float(v);
           }
           rowEvaluations[size_t(y)] = evals;
+          rowFallbacks[size_t(y)] = fallbacks;
+          rowFacing[size_t(y)] = facing;
         }
         tracker.add(rows.size());
       });
@@ -130,6 +157,8 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
     }
     for (int y = 0; y < B.height; ++y) {
       out.evaluations += rowEvaluations[size_t(y)];
+      out.planeFallbacks += rowFallbacks[size_t(y)];
+      out.facingLookups += rowFacing[size_t(y)];
       for (size_t k = 0; k < nbs.size(); ++k) reached[k] |= rowReached[size_t(y) * nbs.size() + k];
     }
     for (size_t k = 0; k < nbs.size(); ++k)

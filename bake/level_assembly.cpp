@@ -40,7 +40,7 @@ std::vector<std::string> instanceFileStems(const Layout& layout) {
 }
 
 json writeLevelFiles(const fs::path& outDir, const Layout& layout, const std::vector<const BakedBlock*>& blocks,
-                     const std::vector<fs::path>& pngMaps, bool gltf, bool glb, const LogFn& log) {
+                     const std::vector<fs::path>& pngMaps, bool gltf, bool glb, const json& about, const LogFn& log) {
   json out = json::object();
   if (!gltf && !glb) return out;
   std::vector<LevelGltfBlock> gb(blocks.size());
@@ -51,7 +51,7 @@ json writeLevelFiles(const fs::path& outDir, const Layout& layout, const std::ve
   for (const char* file : {"level.gltf", "level.glb"}) {
     const bool isGlb = isGlbTarget(file);
     if (!(isGlb ? glb : gltf)) continue;
-    LevelGltfReport gr = writeLevelGltf(outDir / file, gb, gi);
+    LevelGltfReport gr = writeLevelGltf(outDir / file, gb, gi, about);
     for (const auto& w : gr.warnings)
       if (log) log("warning: " + w);
     out[isGlb ? "glb" : "gltf"] = {{"file", file}, {"nodes", gr.nodes}, {"materials", gr.materials},
@@ -148,15 +148,20 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
   for (size_t i = 0; i < cinst.size(); ++i) cinst[i] = {layout.instances[i].blockIndex, layout.instances[i].transform};
   CompositeOptions co;
   co.model = opt.model;
+  co.lookup = opt.lookup;
+  co.lookupOffset = opt.lookupOffset;
+  if (!std::isfinite(opt.lookupOffset) || opt.lookupOffset < 0 || opt.lookupOffset > 1)
+    throw InputError("--lookup-offset must lie in [0, 1] (grid point spacings), got " + std::to_string(opt.lookupOffset));
   if (!table.empty()) co.tclipTable = &table, co.tclipSize = tableSize;
 
   json instances = json::array();
   uint64_t evaluations = 0;
+  uint64_t fallbacks = 0, facing = 0;
   size_t written = 0, changed = 0;
   auto ta = std::chrono::steady_clock::now();
   double writeSeconds = 0;
   std::vector<fs::path> maps(cinst.size());
-  const std::string variant = opt.model == OcclusionModel::Simple ? "simple" : "directional";
+  const std::string model = occlusionModelName(opt.model), lookup = gridLookupName(opt.lookup);
   compositeLevel(cblocks, cinst, co, [&](InstanceComposite&& r) {
     const LayoutInstance& li = layout.instances[r.instance];
     const BakedBlock& B = blocks[li.blockIndex];
@@ -178,7 +183,8 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
       std::tie(exr, png) = writeInstanceMap(
           outDir, stems[r.instance], B.width, B.height, std::move(r.visibility),
           "visibility V = 1 - AO of an assembled instance (1 = unoccluded)", opt.commandLine,
-          {{"aobake:instance", li.name}, {"aobake:block", li.block}, {"aobake:variant", variant},
+          {{"aobake:instance", li.name}, {"aobake:block", li.block}, {"aobake:model", model}, {"aobake:lookup", lookup},
+           {"aobake:lookupOffset", float(opt.lookupOffset)},
            {"aobake:tclip", opt.tclipFile.empty() ? std::string("closed form") : pathString(opt.tclipFile)},
            {"aobake:distance", B.distance}, {"aobake:uvSet", B.uvSet}});
       writeSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
@@ -194,7 +200,10 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
       e["map"] = relativePathString(B.aoExr, outDir);
       e["mapPng"] = relativePathString(B.aoPng, outDir);
     }
+    if (opt.lookup == GridLookup::Plane) e["facingLookups"] = r.facingLookups, e["planeFallbacks"] = r.planeFallbacks;
     evaluations += r.evaluations;
+    fallbacks += r.planeFallbacks;
+    facing += r.facingLookups;
     changed += r.changedTexels;
     instances.push_back(std::move(e));
   }, progress);
@@ -206,7 +215,9 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
   m["aobake"] = AOBAKE_VERSION;
   m["layout"] = relativePathString(layoutFile, outDir);
   m["command"] = opt.commandLine;
-  m["variant"] = variant;
+  m["model"] = model;
+  m["lookup"] = lookup;
+  m["lookupOffset"] = opt.lookupOffset;
   m["tclip"] = opt.tclipFile.empty() ? "closed form" : relativePathString(opt.tclipFile, outDir);
   m["distance"] = distanceToJson(blocks.empty() ? 1.0f : blocks[0].distance);
   json bl;
@@ -217,6 +228,8 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
                  {"written", written},
                  {"changedTexels", changed},
                  {"evaluations", evaluations},
+                 {"facingLookups", facing},
+                 {"planeFallbacks", fallbacks},
                  {"blocksRead", blocks.size()}};
   m["compositeSeconds"] = computeSeconds;
   m["writeSeconds"] = writeSeconds;
@@ -224,7 +237,9 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
 
   std::vector<const BakedBlock*> used(blocks.size());
   for (size_t b = 0; b < blocks.size(); ++b) used[b] = &blocks[b];
-  const json files = writeLevelFiles(outDir, layout, used, maps, opt.gltf, opt.glb, log);
+  const json about = {{"maps", "assembled"}, {"model", model}, {"lookup", lookup}, {"lookupOffset", opt.lookupOffset},
+                      {"tclip", m["tclip"]}, {"distance", m["distance"]}};
+  const json files = writeLevelFiles(outDir, layout, used, maps, opt.gltf, opt.glb, about, log);
   for (const auto& [key, value] : files.items()) m[key] = value;
   m["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   writeTextAtomically(outDir / "manifest.json", m.dump(2) + "\n");

@@ -18,7 +18,9 @@
 namespace aobake {
 
 struct AssembleOptions {
-  OcclusionModel model = OcclusionModel::Directional;  // Simple: AO_j = A_j (--no-direction)
+  OcclusionModel model = OcclusionModel::Cone;  // --model: cone (T_clip) or simple (AO_j = A_j)
+  GridLookup lookup = GridLookup::Plane;         // --lookup: plane (tangent-plane-aware) or plain (trilinear)
+  double lookupOffset = 0.0;                     // --lookup-offset, in the neighbour grid's point spacings
   std::filesystem::path tclipFile;  // a table from `aobake tclip` read bilinearly; empty = the closed form
   bool gltf = false;                // also write level.gltf (+ level.bin)
   bool glb = false;                 // also write level.glb (maps embedded)
@@ -37,10 +39,12 @@ std::vector<std::string> instanceFileStems(const Layout& layout);
 
 // Writes level.gltf (+ level.bin, with `gltf`) and level.glb (with `glb`) in outDir: the layout's
 // instances with blocks[instance.blockIndex]'s geometry and pngMaps[instance] as their occlusionTexture
-// (formats/level_gltf.h). Logs the writer's warnings; returns the manifest's "gltf" and "glb" members.
+// (formats/level_gltf.h), with `about` as asset.extras.aobake. Logs the writer's warnings; returns the
+// manifest's "gltf" and "glb" members.
 nlohmann::json writeLevelFiles(const std::filesystem::path& outDir, const Layout& layout,
                                const std::vector<const BakedBlock*>& blocks,
-                               const std::vector<std::filesystem::path>& pngMaps, bool gltf, bool glb, const LogFn& log);
+                               const std::vector<std::filesystem::path>& pngMaps, bool gltf, bool glb,
+                               const nlohmann::json& about, const LogFn& log);
 
 // For every block of a layout, the index of the first instance that uses it (messages name it).
 std::vector<size_t> firstInstanceOfBlocks(const Layout& layout);

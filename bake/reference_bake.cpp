@@ -8,6 +8,7 @@
 
 #include "bake/ao_bake.h"
 #include "bake/compositor.h"
+#include "bake/contact_probe.h"
 #include "bake/errors.h"
 #include "bake/gutter.h"
 #include "bake/level_assembly.h"
@@ -48,6 +49,8 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
   Layout layout = readLayout(layoutFile);
   const std::string lname = pathString(layoutFile);
   if (opt.samples < 0 || opt.targetError < 0) throw InputError("--samples and --target-error must be positive");
+  if (!(opt.contactFraction >= 0 && opt.contactFraction <= 0.5))
+    throw InputError("--contact must lie in [0, 0.5] (a fraction of the ray distance), got " + std::to_string(opt.contactFraction));
 
   std::vector<RefBlock> blocks(layout.blockNames.size());
   const std::vector<size_t> firstUse = firstInstanceOfBlocks(layout);
@@ -101,6 +104,9 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
   std::vector<const BlockScene*> scenes;
   for (const auto& b : blocks) scenes.push_back(b.scene.get());
   LevelScene level(scenes, instBlock, toLevel);
+  std::vector<const BlockScene*> instanceScenes;
+  for (int b : instBlock) instanceScenes.push_back(blocks[size_t(b)].scene.get());
+  const ContactProbe probe(instanceScenes, toLevel);
 
   std::error_code ec;
   fs::create_directories(outDir, ec);
@@ -111,7 +117,8 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
   json instances = json::array();
   std::vector<fs::path> pngs(layout.instances.size());
   uint64_t rays = 0;
-  double traceSeconds = 0;
+  size_t hiddenTotal = 0, contactTotal = 0, enclosedTotal = 0;
+  double traceSeconds = 0, probeSeconds = 0;
   for (size_t i = 0; i < layout.instances.size(); ++i) {
     const LayoutInstance& li = layout.instances[i];
     RefBlock& B = blocks[li.blockIndex];
@@ -129,14 +136,30 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
     ao.maxSamples = opt.maxSamples;
     ao.distance = D;
     ao.seed = B.seed;
+    // Contact distance in level-space metres: a fraction of D, or of the block's size when D is unbounded.
+    const double contact = opt.contactFraction * (std::isfinite(D) ? double(D) : double(target.originScale));
+    ao.contactDistance = float(contact);
     AoBakeResult r = bakeAo(target, B.texels, ao, progress);
     rays += r.raysCast;
     traceSeconds += r.seconds;
+    const auto p0 = std::chrono::steady_clock::now();
+    const std::vector<uint8_t> inContact = probe.contacts(i, B.texels, contact);
+    probeSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - p0).count();
     std::vector<float> V = r.visibility;
+    std::vector<float> hidden(V.size(), 0.0f);
+    size_t nHidden = 0, nContact = 0, nEnclosed = 0;
+    if (contact > 0)
+      for (size_t t = 0; t < V.size(); ++t) {
+        if (!B.texels.covered[t]) continue;
+        nContact += inContact[t];
+        nEnclosed += r.inside[t];
+        if (inContact[t] || r.inside[t]) hidden[t] = 1.0f, V[t] = 0.0f, ++nHidden;
+      }
+    hiddenTotal += nHidden, contactTotal += nContact, enclosedTotal += nEnclosed;
     applyGutter(V, gutterSources(B.texels.covered, B.texels.width, B.texels.height, B.gutter));
     float minV = 1;
     for (size_t t = 0; t < V.size(); ++t)
-      if (B.texels.covered[t]) minV = std::min(minV, V[t]);
+      if (B.texels.covered[t] && hidden[t] == 0.0f) minV = std::min(minV, V[t]);
     std::vector<ExrAttribute> attrs = {{"aobake:instance", li.name}, {"aobake:block", li.block},
                                        {"aobake:distance", D}, {"aobake:seed", std::to_string(ao.seed)}};
     if (ao.targetError > 0) attrs.push_back({"aobake:targetError", float(ao.targetError)});
@@ -145,12 +168,28 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
                                              "reference visibility V = 1 - AO of an instance traced against the whole level",
                                              opt.commandLine, attrs);
     pngs[i] = png;
+    ExrImage mask;
+    mask.width = B.texels.width, mask.height = B.texels.height;
+    mask.channels = {"Y"};
+    mask.planes = {std::move(hidden)};
+    mask.set("aobake:version", std::string(AOBAKE_VERSION));
+    mask.set("aobake:command", opt.commandLine);
+    mask.set("aobake:content", std::string("hidden texels of the reference: Y = 1 where the texel is in contact with another "
+                                           "instance or enclosed (its V is 0), 0 where visible or not covered"));
+    mask.set("aobake:instance", li.name);
+    mask.set("aobake:contactDistance", float(contact));
+    const fs::path maskFile = outDir / fs::u8path(stems[i] + ".hidden.exr");
+    writeExr(maskFile, mask);
     instances.push_back({{"name", li.name},
                          {"block", li.block},
                          {"map", relativePathString(exr, outDir)},
                          {"mapPng", relativePathString(png, outDir)},
                          {"written", true},
                          {"minV", minV},
+                         {"hidden", relativePathString(maskFile, outDir)},
+                         {"hiddenTexels", nHidden},
+                         {"contactTexels", nContact},
+                         {"enclosedTexels", nEnclosed},
                          {"rays", r.raysCast},
                          {"seconds", r.seconds},
                          {"rmsError", r.rmsError},
@@ -171,12 +210,16 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
   for (const auto& b : blocks) bl[b.baked.name] = relativePathString(b.baked.report, outDir);
   m["blocks"] = bl;
   m["instances"] = std::move(instances);
-  m["totals"] = {{"instances", layout.instances.size()}, {"written", layout.instances.size()}, {"rays", rays}};
+  m["contactFraction"] = opt.contactFraction;
+  m["totals"] = {{"instances", layout.instances.size()}, {"written", layout.instances.size()}, {"rays", rays},
+                 {"hiddenTexels", hiddenTotal}, {"contactTexels", contactTotal}, {"enclosedTexels", enclosedTotal}};
   m["traceSeconds"] = traceSeconds;
+  m["probeSeconds"] = probeSeconds;
   m["raysPerSecond"] = traceSeconds > 0 ? double(rays) / traceSeconds : 0.0;
   std::vector<const BakedBlock*> baked(blocks.size());
   for (size_t b = 0; b < blocks.size(); ++b) baked[b] = &blocks[b].baked;
-  const json files = writeLevelFiles(outDir, layout, baked, pngs, opt.gltf, opt.glb, log);
+  const json about = {{"maps", "reference"}, {"contactFraction", opt.contactFraction}, {"distance", m["distance"]}};
+  const json files = writeLevelFiles(outDir, layout, baked, pngs, opt.gltf, opt.glb, about, log);
   for (const auto& [key, value] : files.items()) m[key] = value;
   m["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   writeTextAtomically(outDir / "manifest.json", m.dump(2) + "\n");

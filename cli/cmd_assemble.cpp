@@ -12,7 +12,8 @@ namespace aobake::cli {
 namespace {
 
 struct AssembleArgs {
-  std::string layout, outDir, tclip;
+  std::string layout, outDir, tclip, model = "cone", lookup = "plane";
+  double lookupOffset = 0.0;
   bool noDirection = false, gltf = false, glb = false, json = false, quiet = false;
   int threads = 0;
 };
@@ -21,7 +22,9 @@ int runAssemble(const AssembleArgs& a, const Context& ctx) {
   setThreads(a.threads);
   Terminal term(a.quiet);
   AssembleOptions o;
-  o.model = a.noDirection ? OcclusionModel::Simple : OcclusionModel::Directional;
+  o.model = a.noDirection || a.model == "simple" ? OcclusionModel::Simple : OcclusionModel::Cone;
+  o.lookup = a.lookup == "plain" ? GridLookup::Plain : GridLookup::Plane;
+  o.lookupOffset = a.lookupOffset;
   o.tclipFile = fs::u8path(a.tclip);
   o.gltf = a.gltf;
   o.glb = a.glb;
@@ -33,10 +36,10 @@ int runAssemble(const AssembleArgs& a, const Context& ctx) {
   char line[512];
   std::snprintf(line, sizeof line,
                 "assembled %zu instances (%zu maps written, the others keep their block's map), %.3g texel-neighbour "
-                "evaluations in %.2f s (%.3g /s), %s",
+                "evaluations in %.2f s (%.3g /s), model %s, lookup %s",
                 t["instances"].get<size_t>(), t["written"].get<size_t>(), t["evaluations"].get<double>(),
                 m["compositeSeconds"].get<double>(), m["evaluationsPerSecond"].get<double>(),
-                m["variant"].get<std::string>().c_str());
+                m["model"].get<std::string>().c_str(), m["lookup"].get<std::string>().c_str());
   term.info(line);
   if (a.json) std::printf("%s\n", m.dump(2).c_str());
   return 0;
@@ -50,10 +53,28 @@ Runner addAssembleCommand(CLI::App& app) {
   c->footer("\nWrites INSTANCE.ao.exr and INSTANCE.ao.png for every instance whose map some neighbour's grid changes,\n"
             "manifest.json (instance -> map; the block's own map when nothing changed it), with --gltf level.gltf + level.bin,\n"
             "and with --glb level.glb (the same level in one file, every map embedded: for large levels).\n\n"
+            "Per texel of instance i: V = V_self * prod over neighbours j whose grid box holds the texel of (1 - AO_j).\n"
+            "Model (--model): cone, AO_j = T_clip(n.d, A) (the occluded set as a cone about the average occluded\n"
+            "direction d, clipped by the receiver's tangent plane), or simple, AO_j = A.\n"
+            "Lookup (--lookup): plane gives no weight to the trilinear grid corners behind the receiver's tangent plane\n"
+            "(they hold the occlusion of the half-space the receiver cannot see, which drew dark lines along flush seams\n"
+            "and wall feet) and interpolates A and A*d over the others; where no corner is left (rounding at a cell face)\n"
+            "it falls back to plain, counted as planeFallbacks in the manifest. plain is the thesis's trilinear lookup of\n"
+            "A and d. The manifest and level.gltf (asset.extras.aobake) record the model and lookup.\n\n"
             "Example:\n  aobake assemble samples/layouts/dungeon.json -o out/dungeon --glb\n");
   c->add_option("layout", a->layout, "Layout file (JSON)")->required();
   c->add_option("-o,--output", a->outDir, "Output folder")->required();
-  c->add_flag("--no-direction", a->noDirection, "Simple variant: AO_j = A_j, ignoring the average occluded direction");
+  c->add_option("--model", a->model, "Occlusion model: cone (T_clip of the average occluded direction) or simple (A)")
+      ->check(CLI::IsMember({"cone", "simple"}))
+      ->default_val("cone");
+  c->add_flag("--no-direction", a->noDirection, "The same as --model simple");
+  c->add_option("--lookup", a->lookup, "Grid lookup: plane (tangent-plane-aware) or plain (trilinear, the thesis)")
+      ->check(CLI::IsMember({"plane", "plain"}))
+      ->default_val("plane");
+  c->add_option("--lookup-offset", a->lookupOffset,
+                "Plane lookup: take the trilinear weights this far along the normal, in grid point spacings (0..1)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->default_val(0.0);
   c->add_option("--tclip", a->tclip, "A T_clip table from 'aobake tclip', read bilinearly as a shader would (default: the closed form)");
   c->add_flag("--gltf", a->gltf, "Also write level.gltf: the level with each instance's map as its occlusionTexture");
   c->add_flag("--glb", a->glb, "Also write level.glb: the same level as one file with every map embedded");

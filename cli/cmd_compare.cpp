@@ -11,7 +11,7 @@ namespace aobake::cli {
 namespace {
 
 struct CompareArgs {
-  std::string a, b, heatmap, mask;
+  std::string a, b, heatmap, mask, hiddenMask;
   double scale = 0.1, hidden = -1;
   bool json = false;
 };
@@ -28,6 +28,7 @@ int runCompare(const CompareArgs& a) {
   o.mask = fs::u8path(a.mask);
   o.heatScale = a.scale;
   o.hiddenBelow = a.hidden;
+  o.hidden = fs::u8path(a.hiddenMask);
   nlohmann::json r = compareOutputs(fs::u8path(a.a), fs::u8path(a.b), o);
   if (a.json) {
     std::printf("%s\n", r.dump(2).c_str());
@@ -36,8 +37,15 @@ int runCompare(const CompareArgs& a) {
   std::printf("%-28s %9s %9s %9s %9s %9s %8s %8s %8s\n", "", "texels", "RMS", "mean", "max", "p99", ">0.01", ">0.05", ">0.1");
   if (r.contains("instances"))
     for (const auto& s : r["instances"]) printStats(s["name"].get<std::string>().substr(0, 28).c_str(), s);
-  printStats("overall", r["overall"]);
+  printStats("overall, visible texels", r["overall"]);
+  printStats("overall, all texels", r["all"]);
+  std::printf("hidden texels left out of the visible figures: %zu", r["hiddenTexels"].get<size_t>());
+  if (r.contains("belowTexels")) std::printf(", below --hidden-below: %zu", r["belowTexels"].get<size_t>());
+  std::printf("\n");
   if (r.contains("mask")) std::printf("coverage: %s\n", r["mask"].get<std::string>().c_str());
+  if (r.contains("hiddenMask")) std::printf("hidden mask: %s\n", r["hiddenMask"].get<std::string>().c_str());
+  if (r.contains("hiddenMasks"))
+    std::printf("hidden masks: %zu of %zu instances of B\n", r["hiddenMasks"].get<size_t>(), r["instances"].size());
   if (r.contains("heatmap")) std::printf("heat map: %s\n", r["heatmap"].get<std::string>().c_str());
   return 0;
 }
@@ -47,7 +55,11 @@ int runCompare(const CompareArgs& a) {
 Runner addCompareCommand(CLI::App& app) {
   auto a = std::make_shared<CompareArgs>();
   CLI::App* c = app.add_subcommand("compare", "Error figures between two AO maps or two manifests");
-  c->footer("\nOver covered texels: RMS, mean (A - B), max |A - B|, 99th percentile, fractions above 0.01 / 0.05 / 0.1.\n"
+  c->footer("\nRMS, mean (A - B), max |A - B|, 99th percentile, fractions above 0.01 / 0.05 / 0.1, over the visible texels\n"
+            "(the headline: covered, and not hidden in B's mask) and over all covered texels. B's hidden mask is the one\n"
+            "'aobake reference' writes beside its maps (INSTANCE.hidden.exr: faces in contact with another instance or\n"
+            "enclosed, which no camera sees); without one every covered texel is visible. --hidden-below V also leaves\n"
+            "out of the visible figures the texels where B is below V.\n"
             "Manifests are matched by instance name (per instance and overall).\n\n"
             "Example:\n  aobake compare out/dungeon/manifest.json out/dungeon_ref/manifest.json --heatmap out/dungeon_error.png\n");
   c->add_option("a", a->a, "A map (.exr) or manifest (.json)")->required();
@@ -56,7 +68,8 @@ Runner addCompareCommand(CLI::App& app) {
   c->add_option("--heat-scale", a->scale, "|A - B| drawn white at and above this")->default_val(0.1);
   c->add_option("--mask", a->mask, "For maps: a position or normal map whose A channel is the coverage (default: NAME.position.exr beside A)");
   c->add_option("--hidden-below", a->hidden,
-                "Leave out texels where B (the truth) is below this value: faces pressed against other geometry");
+                "Also leave out of the visible figures the texels where B (the truth) is below this value");
+  c->add_option("--hidden", a->hiddenMask, "For maps: B's hidden mask (default: NAME.hidden.exr beside B = NAME.ao.exr)");
   c->add_flag("--json", a->json, "Print the figures as JSON");
   return [a](const Context&) { return runCompare(*a); };
 }

@@ -750,7 +750,7 @@ bool isGlbTarget(const fs::path& target) {
 }
 
 LevelGltfReport writeLevelGltf(const fs::path& target, const std::vector<LevelGltfBlock>& blocks,
-                               const std::vector<LevelGltfInstance>& instances) {
+                               const std::vector<LevelGltfInstance>& instances, const json& aobakeExtras) {
   if (target.filename().empty()) throw OutputError(pathString(target) + ": not a file name");
   Level level;
   level.outDir = absoluteNormal(target).parent_path();
@@ -876,6 +876,7 @@ LevelGltfReport writeLevelGltf(const fs::path& target, const std::vector<LevelGl
   // The document. glTF arrays must not be empty (minItems 1), so empty ones are left out.
   json root;
   root["asset"] = {{"version", "2.0"}, {"generator", "aobake"}};
+  if (aobakeExtras.is_object() && !aobakeExtras.empty()) root["asset"]["extras"] = {{"aobake", aobakeExtras}};
   root["scene"] = 0;
   json scene = {{"name", pathString(target.stem())}};
   if (!sceneNodes.empty()) scene["nodes"] = std::move(sceneNodes);

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include <glm/glm.hpp>
+#include <nlohmann/json.hpp>
 
 #include "formats/file_util.h"  // fileUriReference
 
@@ -67,8 +68,12 @@ struct LevelGltfReport {
 // triangle primitive without TEXCOORD_uvSet, an instance whose block index, transform (non-finite,
 // singular, not affine) or map (missing, not a PNG or JPEG file) is unusable (instance index, name and
 // file named). Throws OutputError when an output cannot be written.
+//
+// `aobakeExtras` (an object, may be empty) is written as asset.extras.aobake: how the maps were made
+// (assembled with which model and lookup, or the reference), so the file explains itself.
 LevelGltfReport writeLevelGltf(const std::filesystem::path& target, const std::vector<LevelGltfBlock>& blocks,
-                               const std::vector<LevelGltfInstance>& instances);
+                               const std::vector<LevelGltfInstance>& instances,
+                               const nlohmann::json& aobakeExtras = nlohmann::json::object());
 
 // Whether writeLevelGltf writes `target` as a GLB (its extension is .glb, any case).
 bool isGlbTarget(const std::filesystem::path& target);

@@ -119,7 +119,7 @@ FloorMap floorMap(const Kit& k, const fs::path& outDir, const std::string& insta
 
 fs::path assemble(const Kit& k, const fs::path& layout, const std::string& out, bool simple = false) {
   AssembleOptions o;
-  o.model = simple ? OcclusionModel::Simple : OcclusionModel::Directional;
+  o.model = simple ? OcclusionModel::Simple : OcclusionModel::Cone;
   assembleLevel(layout, k.dir / out, o);
   return k.dir / out;
 }

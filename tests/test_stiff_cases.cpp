@@ -110,30 +110,37 @@ TEST(Stiff, TwoPointGridsBakeAndComposite) {
 }
 
 TEST(Stiff, TwoInstancesInTheSamePlace) {
-  // Each sees the other's grid fully. The simple variant treats them as independent occluders and darkens
-  // both; the directional one finds the other's occlusion behind every face and nearly leaves them alone.
-  // The result stays finite and in [0, 1], and the reference does not care.
+  // Each sees the other's grid fully. The simple model treats them as independent occluders and darkens
+  // both; the cone model with plain lookups finds the other's occlusion behind every face and nearly leaves
+  // them alone; with plane lookups (the default) every corner in front of a face sees the other wall's
+  // occlusion only behind the face (T_clip = 0), so nothing changes and each keeps its block's map.
+  // The results stay finite and in [0, 1], and the reference does not care.
   Pair p = bakePair("stiff-same-place", 1.0f);
   fs::path l = layout(p, "level.json", json::array({{{"name", "w1"}, {"block", "wall"}}, {{"name", "w2"}, {"block", "wall"}}}));
   json m = assembleLevel(l, p.dir / "out", {});
-  EXPECT_EQ(m["totals"]["written"], 2);
-  expectFiniteMap(p.dir / "out" / "w1.ao.exr");
+  EXPECT_EQ(m["totals"]["written"], 0);
+  EXPECT_EQ(m["totals"]["changedTexels"], 0);
   const std::vector<float> own = readExr(p.dir / "baked" / "wall.ao.exr").planes[0];
   auto darkest = [&](const fs::path& map) {
+    expectFiniteMap(map);
     const std::vector<float> v = readExr(map).planes[0];
     EXPECT_EQ(own.size(), v.size());
     float d = 0;
     for (size_t t = 0; t < std::min(own.size(), v.size()); ++t) d = std::max(d, own[t] - v[t]);
     return d;
   };
-  AssembleOptions simple;
+  AssembleOptions simple, plain;
   simple.model = OcclusionModel::Simple;
+  plain.lookup = GridLookup::Plain;
   assembleLevel(l, p.dir / "simple", simple);
-  const float dDir = darkest(p.dir / "out" / "w1.ao.exr"), dSimple = darkest(p.dir / "simple" / "w1.ao.exr");
-  std::printf("two walls in one place: the other darkens w1 by at most %.4f (directional), %.4f (simple)\n", dDir, dSimple);
-  // Measured 0.287 and 0.028 (fixed seeds, so deterministic); the bounds only keep the two behaviours apart.
+  assembleLevel(l, p.dir / "plain", plain);
+  const float dPlain = darkest(p.dir / "plain" / "w1.ao.exr"), dSimple = darkest(p.dir / "simple" / "w1.ao.exr");
+  std::printf("two walls in one place: the other darkens w1 by at most 0 (cone, plane), %.4f (cone, plain), %.4f (simple)\n",
+              dPlain, dSimple);
+  // Measured 0.028 and 0.287 (fixed seeds, so deterministic); the bounds only keep the behaviours apart.
   EXPECT_GT(dSimple, 0.2f);  // simple: A (up to about 1/2) next to the wall's faces, whatever their side
-  EXPECT_LT(dDir, 0.1f);     // directional: the other's occluded cone lies behind each face
+  EXPECT_LT(dPlain, 0.1f);   // cone: the other's occluded cone lies behind each face
+  EXPECT_GT(dPlain, 0.0f);   // but the plain lookup blends in corners behind the faces
   referenceLevel(l, p.dir / "ref", {});
   expectFiniteMap(p.dir / "ref" / "w1.ao.exr");
 }
