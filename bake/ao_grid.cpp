@@ -105,42 +105,56 @@ bool AoGrid::sample(const glm::dvec3& p, float& outA, glm::vec3& outD) const {
 PlaneLookup AoGrid::samplePlane(const glm::dvec3& p, const glm::dvec3& n, double offset, GridSample& plane,
                                 GridSample& plain) const {
   plane = plain = GridSample{};
-  if (!sample(p, plain.A, plain.d)) return PlaneLookup::Outside;
+  if (points() == 0 || !contains(p)) return PlaneLookup::Outside;
+  const bool offsetLookup = offset != 0.0 && std::isfinite(offset);
+  if (offsetLookup) sample(p, plain.A, plain.d);
   glm::dvec3 q = p;
-  if (offset != 0.0 && std::isfinite(offset))
+  if (offsetLookup)
     for (int a = 0; a < 3; ++a) q[a] = std::clamp(p[a] + offset * n[a], double(bounds.lo[a]), double(bounds.hi[a]));
   const Cell cell = cellAt(*this, q);
-  const double tolerance = 1e-6 * minSpacing();
-  double w[8], kept = 0.0;
-  size_t idx[8];
+  // The corners' offsets from p along n: that of the cell's lowest corner plus a step per axis (one
+  // pass over the 8 corners gives both samples; a one-point axis has no step and sits at p).
+  glm::dvec3 step(0.0), lowest(0.0);
+  for (int a = 0; a < 3; ++a) {
+    if (res[a] > 1) {
+      const double h = (double(bounds.hi[a]) - double(bounds.lo[a])) / double(res[a] - 1);
+      lowest[a] = double(bounds.lo[a]) + double(cell.i0[a]) * h - p[a];
+      step[a] = cell.i0[a] + 1 < res[a] ? h : 0.0;
+    }
+  }
+  const double base = glm::dot(lowest, n), tolerance = -1e-6 * minSpacing();
+  const double along[3] = {step.x * n.x, step.y * n.y, step.z * n.z};
+  double allA = 0.0, frontW = 0.0, frontA = 0.0;
+  glm::dvec3 allD(0.0), frontD(0.0);
+  bool facing = false;
   for (int k = 0; k < 8; ++k) {
     int ii[3];
-    idx[k] = cornerIndex(*this, cell, k, w[k], ii);
-    if (!(w[k] > 0.0)) continue;
-    glm::dvec3 g = position(ii[0], ii[1], ii[2]);
-    for (int a = 0; a < 3; ++a)
-      if (res[a] == 1) g[a] = p[a];  // a one-point axis: constant along it
-    if (glm::dot(g - p, n) < -tolerance) {
-      w[k] = 0.0;  // behind the receiver's tangent plane
-      continue;
-    }
+    double w;
+    const size_t idx = cornerIndex(*this, cell, k, w, ii);
+    if (!(w > 0.0)) continue;
+    const double a = double(A[idx]);
+    const glm::dvec3 dk = hasDirection ? glm::dvec3(d[idx]) : glm::dvec3(0.0);
+    allA += w * a;
+    allD += w * dk;
+    const double dist = base + ((k & 1) ? along[0] : 0.0) + ((k & 2) ? along[1] : 0.0) + ((k & 4) ? along[2] : 0.0);
+    if (dist < tolerance) continue;  // behind the receiver's tangent plane
     // An interior point (filled, no direction) in front: the receiver faces the neighbour's solid
     // nearer than a grid cell, where only the plain lookup keeps the occlusion of the side it faces.
-    if (hasDirection && A[idx[k]] > 0.0f && d[idx[k]] == glm::vec3(0.0f)) return PlaneLookup::Facing;
-    kept += w[k];
+    if (hasDirection && a > 0.0 && dk == glm::dvec3(0.0)) facing = true;
+    frontW += w;
+    frontA += w * a;
+    frontD += (w * a) * dk;
   }
-  if (!(kept > 0.0)) return PlaneLookup::NoCornerInFront;
-  double acc = 0.0;
-  glm::dvec3 dacc(0.0);
-  for (int k = 0; k < 8; ++k) {
-    if (w[k] == 0.0) continue;
-    const double wk = w[k] / kept, a = double(A[idx[k]]);
-    acc += wk * a;
-    if (hasDirection) dacc += (wk * a) * glm::dvec3(d[idx[k]]);
+  if (!offsetLookup) {
+    plain.A = float(allA);
+    const double len = glm::length(allD);
+    if (hasDirection && len > 1e-12) plain.d = glm::vec3(allD / len);
   }
-  plane.A = float(acc);
-  const double len = glm::length(dacc);
-  if (hasDirection && len > 1e-12) plane.d = glm::vec3(dacc / len);
+  if (facing) return PlaneLookup::Facing;
+  if (!(frontW > 0.0)) return PlaneLookup::NoCornerInFront;
+  plane.A = float(frontA / frontW);
+  const double len = glm::length(frontD);
+  if (hasDirection && len > 1e-12) plane.d = glm::vec3(frontD / len);
   return PlaneLookup::Plane;
 }
 

@@ -109,19 +109,22 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
               const Neighbour& nb = nbs[k];
               const glm::dvec3 q = glm::dvec3(nb.toNeighbour * glm::dvec4(p, 1.0));
               // AO_j of a grid sample: T_clip(n_w . d_w, A) (cone), or A (simple, or a grid without d).
-              auto occlusion = [&](const GridSample& g) -> double {
-                if (!(g.A > 0.0f)) return 0.0;
-                if (opt.model == OcclusionModel::Simple || !nb.grid->hasDirection) return g.A;
+              const bool cone = opt.model == OcclusionModel::Cone && nb.grid->hasDirection;
+              auto cosine = [&](const GridSample& g) {
                 const glm::dvec3 dw = nb.dirToWorld * glm::dvec3(g.d);
                 const double dl = glm::length(dw);
-                const double c = dl > 0 ? glm::dot(nw, dw / dl) : 0.0;
-                return opt.tclipTable ? tclipTableBilinear(*opt.tclipTable, opt.tclipSize, c, g.A) : tclip(c, g.A);
+                return dl > 0 ? glm::dot(nw, dw / dl) : 0.0;
+              };
+              auto occlusion = [&](float A, double c) -> double {
+                if (!(A > 0.0f)) return 0.0;
+                if (!cone) return A;
+                return opt.tclipTable ? tclipTableBilinear(*opt.tclipTable, opt.tclipSize, c, A) : tclip(c, A);
               };
               GridSample plain;
               double ao;
               if (opt.lookup == GridLookup::Plain) {
                 if (!nb.grid->sample(q, plain.A, plain.d)) continue;
-                ao = occlusion(plain);
+                ao = occlusion(plain.A, cone ? cosine(plain) : 0.0);
               } else {
                 glm::dvec3 nj = nb.normalToNeighbour * glm::dvec3(B.normal[t]);
                 const double njl = glm::length(nj);
@@ -129,14 +132,22 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
                 GridSample plane;
                 const PlaneLookup how = nb.grid->samplePlane(q, nj, nb.offset, plane, plain);
                 if (how == PlaneLookup::Outside) continue;
-                ao = occlusion(plain);
-                // Leaving out the corners behind the plane may only take away occlusion (that of the
-                // half-space the receiver cannot see): where the corners in front are darker than the
-                // plain lookup (nearer an occluder the receiver faces, e.g. a table's underside over a
-                // floor), the plain value is the better estimate.
-                if (how == PlaneLookup::Plane) ao = std::min(ao, occlusion(plane));
-                else if (how == PlaneLookup::Facing) ++facing;
-                else ++fallbacks;
+                const double cPlain = cone ? cosine(plain) : 0.0;
+                if (how == PlaneLookup::Plane) {
+                  // Leaving out the corners behind the plane may only take away occlusion (that of the
+                  // half-space the receiver cannot see): where the corners in front are darker than the
+                  // plain lookup (nearer an occluder the receiver faces, e.g. a table's underside over a
+                  // floor), the plain value is the better estimate. T_clip grows with A and with c, so
+                  // one evaluation decides when both grow or both shrink.
+                  const double cPlane = cone ? cosine(plane) : 0.0;
+                  if (plane.A >= plain.A && cPlane >= cPlain) ao = occlusion(plain.A, cPlain);
+                  else if (plane.A <= plain.A && cPlane <= cPlain) ao = occlusion(plane.A, cPlane);
+                  else ao = std::min(occlusion(plain.A, cPlain), occlusion(plane.A, cPlane));
+                } else {
+                  ao = occlusion(plain.A, cPlain);
+                  if (how == PlaneLookup::Facing) ++facing;
+                  else ++fallbacks;
+                }
               }
               ++evals;
               if (ao > 0) {
