@@ -76,6 +76,7 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
     InstanceComposite out;
     out.instance = i;
     out.visibility.assign(B.visibility, B.visibility + N);
+    if (opt.diagnostics) out.facing.assign(N, 0), out.occluders.assign(N, 0);
 
     std::vector<Neighbour> nbs;
     if (!texelBounds[inst.block].empty())
@@ -145,14 +146,19 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
                   else ao = std::min(occlusion(plain.A, cPlain), occlusion(plane.A, cPlane));
                 } else {
                   ao = occlusion(plain.A, cPlain);
-                  if (how == PlaneLookup::Facing) ++facing;
-                  else ++fallbacks;
+                  if (how == PlaneLookup::Facing) {
+                    ++facing;
+                    if (opt.diagnostics) out.facing[t] = uint8_t(std::min(255, out.facing[t] + 1));
+                  } else {
+                    ++fallbacks;
+                  }
                 }
               }
               ++evals;
               if (ao > 0) {
                 v *= 1.0 - std::min(ao, 1.0);
                 rowReached[size_t(y) * nbs.size() + k] = 1;
+                if (opt.diagnostics) out.occluders[t] = uint8_t(std::min(255, out.occluders[t] + 1));
               }
             }
             out.visibility[t] = float(v);

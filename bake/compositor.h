@@ -64,6 +64,7 @@ struct CompositeOptions {
   double lookupOffset = 0.0;
   const std::vector<float>* tclipTable = nullptr;  // Cone: bilinear lookups in this table instead of the closed form
   int tclipSize = 0;
+  bool diagnostics = false;  // fill InstanceComposite::facing and ::occluders per texel
 };
 
 struct InstanceComposite {
@@ -75,6 +76,10 @@ struct InstanceComposite {
   uint64_t evaluations = 0;        // texel-neighbour evaluations (texel inside a neighbour's grid box)
   uint64_t facingLookups = 0;      // plane lookups in the Facing case (plain sample used)
   uint64_t planeFallbacks = 0;     // plane lookups with no corner in front of the plane (plain sample used)
+  // With CompositeOptions::diagnostics, per texel (W*H, counts saturate at 255): the neighbours whose
+  // lookup was in the Facing case (the receiver within one grid cell of that neighbour's solid), and the
+  // neighbours that occluded it (AO_j > 0).
+  std::vector<uint8_t> facing, occluders;
 };
 
 // World-space box of a block-space box under a transform.

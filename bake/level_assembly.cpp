@@ -150,6 +150,7 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
   co.model = opt.model;
   co.lookup = opt.lookup;
   co.lookupOffset = opt.lookupOffset;
+  co.diagnostics = opt.diagnostics;
   if (!std::isfinite(opt.lookupOffset) || opt.lookupOffset < 0 || opt.lookupOffset > 1)
     throw InputError("--lookup-offset must lie in [0, 1] (grid point spacings), got " + std::to_string(opt.lookupOffset));
   if (!table.empty()) co.tclipTable = &table, co.tclipSize = tableSize;
@@ -189,6 +190,22 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
            {"aobake:distance", B.distance}, {"aobake:uvSet", B.uvSet}});
       writeSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
       maps[r.instance] = png;
+      if (opt.diagnostics) {
+        ExrImage d;
+        d.width = B.width, d.height = B.height;
+        d.channels = {"facing", "occluders"};
+        d.planes = {std::vector<float>(r.facing.begin(), r.facing.end()),
+                    std::vector<float>(r.occluders.begin(), r.occluders.end())};
+        d.set("aobake:version", std::string(AOBAKE_VERSION));
+        d.set("aobake:command", opt.commandLine);
+        d.set("aobake:content", std::string("assembly diagnostics per texel: facing = neighbours whose plane lookup found the "
+                                            "texel within one grid cell of their solid (plain sample used); occluders = "
+                                            "neighbours that occluded it"));
+        d.set("aobake:instance", li.name);
+        const fs::path file = outDir / fs::u8path(stems[r.instance] + ".lookup.exr");
+        writeExr(file, d);
+        e["diagnostics"] = relativePathString(file, outDir);
+      }
       e["map"] = relativePathString(exr, outDir);
       e["mapPng"] = relativePathString(png, outDir);
       ++written;

@@ -21,6 +21,7 @@ struct AssembleOptions {
   OcclusionModel model = OcclusionModel::Cone;  // --model: cone (T_clip) or simple (AO_j = A_j)
   GridLookup lookup = GridLookup::Plane;         // --lookup: plane (tangent-plane-aware) or plain (trilinear)
   double lookupOffset = 0.0;                     // --lookup-offset, in the neighbour grid's point spacings
+  bool diagnostics = false;  // --diagnostics: INSTANCE.lookup.exr per written map (facing, occluders per texel)
   std::filesystem::path tclipFile;  // a table from `aobake tclip` read bilinearly; empty = the closed form
   bool gltf = false;                // also write level.gltf (+ level.bin)
   bool glb = false;                 // also write level.glb (maps embedded)

@@ -14,7 +14,7 @@ namespace {
 struct AssembleArgs {
   std::string layout, outDir, tclip, model = "cone", lookup = "plane";
   double lookupOffset = 0.0;
-  bool noDirection = false, gltf = false, glb = false, json = false, quiet = false;
+  bool noDirection = false, diagnostics = false, gltf = false, glb = false, json = false, quiet = false;
   int threads = 0;
 };
 
@@ -25,6 +25,7 @@ int runAssemble(const AssembleArgs& a, const Context& ctx) {
   o.model = a.noDirection || a.model == "simple" ? OcclusionModel::Simple : OcclusionModel::Cone;
   o.lookup = a.lookup == "plain" ? GridLookup::Plain : GridLookup::Plane;
   o.lookupOffset = a.lookupOffset;
+  o.diagnostics = a.diagnostics;
   o.tclipFile = fs::u8path(a.tclip);
   o.gltf = a.gltf;
   o.glb = a.glb;
@@ -76,6 +77,9 @@ Runner addAssembleCommand(CLI::App& app) {
       ->check(CLI::Range(0.0, 1.0))
       ->default_val(0.0);
   c->add_option("--tclip", a->tclip, "A T_clip table from 'aobake tclip', read bilinearly as a shader would (default: the closed form)");
+  c->add_flag("--diagnostics", a->diagnostics,
+              "Also write INSTANCE.lookup.exr per written map: per texel, the neighbours whose lookup was 'facing' "
+              "(within one grid cell of their solid) and the neighbours that occluded it");
   c->add_flag("--gltf", a->gltf, "Also write level.gltf: the level with each instance's map as its occlusionTexture");
   c->add_flag("--glb", a->glb, "Also write level.glb: the same level as one file with every map embedded");
   c->add_option("--threads", a->threads, "Worker threads (0 = all cores)")->default_val(0);
