@@ -27,7 +27,8 @@ step previews  bash -c "$A preview samples/kit/arch.glb --maps out/kit -o out/pr
 python3 - "${took[bake]}" "${took[assemble]}" "${took[reference]}" "${took[compare]}" "${took[previews]}" <<'PY'
 import json, sys
 bake, asm, ref, cmp_, prev = sys.argv[1:]
-e = json.load(open("out/dungeon_error.json"))["overall"]
+c = json.load(open("out/dungeon_error.json"))
+e, a = c["overall"], c["all"]
 m = json.load(open("out/dungeon/manifest.json"))
 print()
 print("demo summary")
@@ -36,6 +37,7 @@ print(f"  assemble dungeon.json ({m['totals']['instances']} instances)       {as
 print(f"  reference (the whole level ray-traced)     {ref:>7} s   -> out/dungeon_reference/")
 print(f"  compare assembled against reference        {cmp_:>7} s   -> out/dungeon_error.png")
 print(f"  previews                                   {prev:>7} s   -> out/preview_block.png, out/preview_dungeon.png, out/preview_compare.png")
-print(f"  assembly error against the reference over {e['texels']:,} covered texels: RMS {e['rms']:.4f}, "
+print(f"  assembly error against the reference over {e['texels']:,} visible texels: RMS {e['rms']:.4f}, "
       f"99th percentile {e['p99']:.4f}, max {e['maxAbs']:.4f}, {100*e['above0.05']:.1f} % of texels above 0.05")
+print(f"  (over all {a['texels']:,} covered texels, with the {c['hiddenTexels']:,} the reference finds hidden: RMS {a['rms']:.4f})")
 PY
