@@ -159,9 +159,13 @@ TEST(Assembly, FloorAgainstWallMatchesQuadratureOfTheTruth) {
   double rmsd = std::sqrt(s2d / n), rmss = std::sqrt(s2s / n);
   std::printf("floor against wall, %zu texels: directional RMS %.4f max %.4f; simple RMS %.4f max %.4f\n", n, rmsd, maxd,
               rmss, maxs);
-  EXPECT_LE(rmsd, 0.03);
+  // Measured RMS 0.0135, max 0.083 (cone, plane; the plain lookup gives the same here: within one cell of
+  // the wall the floor faces its interior points, beyond it the lighter sample is the plain one). Most of
+  // it is the cone model's: a systematic darkening of 0.01 to 0.03 between 0.1 and 1 m from the wall. The
+  // quadrature's own error (256 x 256 midpoint) is below 1e-3, the floor's own map is exactly 1.
+  EXPECT_LE(rmsd, 0.016);
   EXPECT_LE(maxd, 0.1);
-  EXPECT_GT(rmss, rmsd);
+  EXPECT_GT(rmss, 2 * rmsd);
 }
 
 TEST(Assembly, FarAwayLevelEqualsTheUnmovedOne) {
@@ -308,6 +312,43 @@ TEST(Assembly, ManifestNamesNeighboursAndCounts) {
   EXPECT_EQ(m["instances"][2]["map"], "../baked/floor.ao.exr");
   EXPECT_GT(m["evaluationsPerSecond"].get<double>(), 0.0);
   EXPECT_TRUE(fs::exists(k.dir / "out" / "floor.ao.png"));
+  // The manifest and the maps' headers say how they were made (the defaults: cone model, plane lookup).
+  EXPECT_EQ(m["model"], "cone");
+  EXPECT_EQ(m["lookup"], "plane");
+  EXPECT_EQ(m["lookupOffset"], 0.0);
+  EXPECT_TRUE(m["instances"][0].contains("facingLookups"));
+  ExrImage floorMap = readExr(k.dir / "out" / "floor.ao.exr");
+  ASSERT_NE(floorMap.attribute("aobake:lookup"), nullptr);
+  EXPECT_EQ(std::get<std::string>(floorMap.attribute("aobake:lookup")->value), "plane");
+  EXPECT_EQ(std::get<std::string>(floorMap.attribute("aobake:model")->value), "cone");
+  // --model simple --lookup plain is recorded as such, and gives other maps.
+  RunResult s = runAobake("assemble " + q(layout) + " -o " + q(k.dir / "simple") + " --model simple --lookup plain --json -q");
+  ASSERT_EQ(s.code, 0) << s.err;
+  json ms = json::parse(s.out);
+  EXPECT_EQ(ms["model"], "simple");
+  EXPECT_EQ(ms["lookup"], "plain");
+  EXPECT_FALSE(ms["instances"][0].contains("facingLookups"));
+  EXPECT_NE(readExr(k.dir / "simple" / "floor.ao.exr").planes[0], floorMap.planes[0]);
+  // Unknown names and offsets outside [0, 1] are usage errors.
+  EXPECT_EQ(runAobake("assemble " + q(layout) + " -o " + q(k.dir / "bad") + " --lookup bilinear").code, 2);
+  EXPECT_EQ(runAobake("assemble " + q(layout) + " -o " + q(k.dir / "bad") + " --model sh").code, 2);
+  EXPECT_EQ(runAobake("assemble " + q(layout) + " -o " + q(k.dir / "bad") + " --lookup-offset 2").code, 2);
+  // --diagnostics: a lookup map per written instance. The floor texels next to the wall lie within one
+  // grid cell of the wall's solid, so some of their lookups are facing.
+  RunResult d = runAobake("assemble " + q(layout) + " -o " + q(k.dir / "diag") + " --diagnostics --json -q");
+  ASSERT_EQ(d.code, 0) << d.err;
+  json md = json::parse(d.out);
+  ASSERT_TRUE(md["instances"][0].contains("diagnostics"));
+  ExrImage diag = readExr(k.dir / "diag" / md["instances"][0]["diagnostics"].get<std::string>());
+  ASSERT_NE(diag.plane("facing"), nullptr);
+  ASSERT_NE(diag.plane("occluders"), nullptr);
+  double facing = 0, occluded = 0;
+  for (float v : *diag.plane("facing")) facing += v;
+  for (float v : *diag.plane("occluders")) occluded += v;
+  EXPECT_EQ(size_t(facing), md["instances"][0]["facingLookups"].get<size_t>());
+  EXPECT_GT(facing, 0.0);
+  EXPECT_GE(occluded, double(md["instances"][0]["changedTexels"].get<size_t>()));  // one occluder per changed texel
+  EXPECT_EQ(readExr(k.dir / "diag" / "floor.ao.exr").planes[0], floorMap.planes[0]);  // diagnostics change nothing
 }
 
 TEST(Assembly, TclipTableGivesNearlyTheClosedForm) {
@@ -346,6 +387,9 @@ TEST(Assembly, LevelGltfFromTheCommandLinePassesTheValidator) {
   EXPECT_TRUE(uris.count("floor.ao.png"));
   EXPECT_TRUE(uris.count("../baked/floor.ao.png"));
   EXPECT_GE(g["materials"].size(), 4u);
+  EXPECT_EQ(g["asset"]["extras"]["aobake"]["maps"], "assembled");
+  EXPECT_EQ(g["asset"]["extras"]["aobake"]["model"], "cone");
+  EXPECT_EQ(g["asset"]["extras"]["aobake"]["lookup"], "plane");
   fs::path validator = fs::path(AOBAKE_SOURCE_DIR) / "build" / "npm" / "node_modules" / "gltf-validator";
   if (!fs::is_directory(validator) || std::system("command -v node >/dev/null 2>&1") != 0)
     GTEST_SKIP() << "the glTF validator is not installed (scripts/install_validator.sh)";
