@@ -31,6 +31,7 @@ aobake_test(test_level_gltf)
 aobake_test(test_unwrap)
 aobake_test(test_preview)
 aobake_test(test_malformed)
+aobake_test(test_seams)
 
 # Benchmarks: print figures, not run by ctest.
 if(AOBAKE_BENCHMARKS)
