@@ -58,8 +58,10 @@ struct AoGrid {
   //   direction: filled, DESIGN.md 3.4): the receiver faces the neighbour's solid nearer than one grid
   //   cell (a crate 2 cm from a wall), where the corners behind the plane are the only ones that hold
   //   the occlusion of the side it faces. Use `plain`;
-  // - NoCornerInFront: no corner with weight lies in front of the plane (only rounding or a degenerate
-  //   normal gets there; p inside the cell always has one). Use `plain`: finite, as dark as the
+  // - NoCornerInFront: no corner with weight lies in front of the plane. With p in the box and an offset
+  //   >= 0 this cannot happen (p, or p moved along n, is a weighted mean of the corners with weight, so
+  //   one of them lies on or in front of any plane through p; a zero normal keeps every corner); only a
+  //   negative offset, which the assembly refuses, gets there. Use `plain`: finite, as dark as the
   //   neighbour is there.
   PlaneLookup samplePlane(const glm::dvec3& p, const glm::dvec3& n, double offset, GridSample& plane,
                           GridSample& plain) const;
