@@ -111,33 +111,43 @@ PlaneLookup AoGrid::samplePlane(const glm::dvec3& p, const glm::dvec3& n, double
   glm::dvec3 q = p;
   if (offsetLookup)
     for (int a = 0; a < 3; ++a) q[a] = std::clamp(p[a] + offset * n[a], double(bounds.lo[a]), double(bounds.hi[a]));
-  const Cell cell = cellAt(*this, q);
-  // The corners' offsets from p along n: that of the cell's lowest corner plus a step per axis (one
-  // pass over the 8 corners gives both samples; a one-point axis has no step and sits at p).
-  glm::dvec3 step(0.0), lowest(0.0);
+  // Per axis: the two corners' trilinear weights, grid index offsets and offsets from p along n (one
+  // pass over the 8 corners gives both samples; a one-point axis has one corner, which sits at p).
+  double wa[3][2], da[3][2];
+  size_t off[3][2];
+  double hmin = 0.0;
+  const size_t stride[3] = {1, size_t(res.x), size_t(res.x) * size_t(res.y)};
   for (int a = 0; a < 3; ++a) {
-    if (res[a] > 1) {
-      const double h = (double(bounds.hi[a]) - double(bounds.lo[a])) / double(res[a] - 1);
-      lowest[a] = double(bounds.lo[a]) + double(cell.i0[a]) * h - p[a];
-      step[a] = cell.i0[a] + 1 < res[a] ? h : 0.0;
+    const double lo = double(bounds.lo[a]), ext = double(bounds.hi[a]) - lo;
+    if (res[a] > 1 && ext > 0) {
+      const double h = ext / double(res[a] - 1);
+      const double u = std::clamp((q[a] - lo) / ext * double(res[a] - 1), 0.0, double(res[a] - 1));
+      const int f = std::min(int(std::floor(u)), res[a] - 2);
+      const double t = u - f;
+      wa[a][0] = 1.0 - t, wa[a][1] = t;
+      off[a][0] = size_t(f) * stride[a], off[a][1] = size_t(f + 1) * stride[a];
+      da[a][0] = (lo + double(f) * h - p[a]) * n[a], da[a][1] = (lo + double(f + 1) * h - p[a]) * n[a];
+      hmin = hmin == 0.0 ? h : std::min(hmin, h);
+    } else {
+      wa[a][0] = 1.0, wa[a][1] = 0.0;
+      off[a][0] = off[a][1] = 0;
+      da[a][0] = da[a][1] = 0.0;
     }
   }
-  const double base = glm::dot(lowest, n), tolerance = -1e-6 * minSpacing();
-  const double along[3] = {step.x * n.x, step.y * n.y, step.z * n.z};
+  const double tolerance = -1e-6 * hmin;
   double allA = 0.0, frontW = 0.0, frontA = 0.0;
   glm::dvec3 allD(0.0), frontD(0.0);
   bool facing = false;
   for (int k = 0; k < 8; ++k) {
-    int ii[3];
-    double w;
-    const size_t idx = cornerIndex(*this, cell, k, w, ii);
+    const int b0 = k & 1, b1 = (k >> 1) & 1, b2 = (k >> 2) & 1;
+    const double w = wa[0][b0] * wa[1][b1] * wa[2][b2];
     if (!(w > 0.0)) continue;
+    const size_t idx = off[0][b0] + off[1][b1] + off[2][b2];
     const double a = double(A[idx]);
     const glm::dvec3 dk = hasDirection ? glm::dvec3(d[idx]) : glm::dvec3(0.0);
     allA += w * a;
     allD += w * dk;
-    const double dist = base + ((k & 1) ? along[0] : 0.0) + ((k & 2) ? along[1] : 0.0) + ((k & 4) ? along[2] : 0.0);
-    if (dist < tolerance) continue;  // behind the receiver's tangent plane
+    if (da[0][b0] + da[1][b1] + da[2][b2] < tolerance) continue;  // behind the receiver's tangent plane
     // An interior point (filled, no direction) in front: the receiver faces the neighbour's solid
     // nearer than a grid cell, where only the plain lookup keeps the occlusion of the side it faces.
     if (hasDirection && a > 0.0 && dk == glm::dvec3(0.0)) facing = true;
