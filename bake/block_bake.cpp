@@ -76,6 +76,14 @@ json bakeParameters(const BakeOptions& o) {
     p["samples"] = o.samples;
   }
   p["distance"] = distanceToJson(o.distance);
+  // Recorded only when used, so that reports of bakes without them keep their up-to-date key.
+  if (o.allowExternal) p["allowExternal"] = true;
+  if (!o.ignoreExtensions.empty()) {
+    std::vector<std::string> ignored = o.ignoreExtensions;
+    std::sort(ignored.begin(), ignored.end());
+    ignored.erase(std::unique(ignored.begin(), ignored.end()), ignored.end());
+    p["ignoreExtensions"] = ignored;
+  }
   p["gutter"] = o.gutter < 0 ? defaultGutter(o.resolution) : o.gutter;
   p["supersample"] = o.supersample;
   p["uvSet"] = o.uvSet;
@@ -180,6 +188,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
   lo.uvSet = o.unwrap ? -1 : o.uvSet;
   lo.requireUv = !o.unwrap;
   lo.allowExternal = o.allowExternal;
+  lo.ignoreExtensions = o.ignoreExtensions;
   GltfLoadResult loaded = loadGltf(input, lo);
   const std::string sourceHash = hashFiles(loaded.files);
   const json params = bakeParameters(o);
@@ -204,6 +213,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
     uo.resolution = o.resolution;
     uo.gutter = o.gutter;
     uo.allowExternal = o.allowExternal;
+    uo.ignoreExtensions = o.ignoreExtensions;
     UnwrapResult ur = unwrapGltf(input, outDir / fs::u8path(name + ".unwrapped.glb"), uo);
     bakeInput = ur.output;
     eff.uvSet = ur.uvSet;
@@ -211,6 +221,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
     GltfLoadOptions ul;
     ul.uvSet = ur.uvSet;
     ul.allowExternal = true;  // the copy sits in the output folder; its source was checked above
+    ul.ignoreExtensions = o.ignoreExtensions;
     loaded = loadGltf(bakeInput, ul);
   }
   const BlockMesh& mesh = loaded.mesh;

@@ -32,6 +32,7 @@ struct BakeOptions {
   uint64_t seed = 0;           // sampling seed
   bool force = false;          // bake even when the outputs are up to date
   bool allowExternal = false;  // accept glTF buffer URIs outside the asset's folder
+  std::vector<std::string> ignoreExtensions;  // required glTF extensions to load anyway (--ignore-extension)
   bool unwrap = false;         // bake on a copy with generated lightmap UVs (NAME.unwrapped.glb, bake/uv_unwrap.h)
   bool allowOverlap = false;   // bake a UV set that the quality check refuses (bake/uv_quality.h)
   // AO grid (DESIGN.md 3.4)

@@ -23,6 +23,7 @@ nlohmann::json inspectBlock(const std::filesystem::path& file, const BlockInspec
   lo.uvSet = -1;
   lo.requireUv = false;
   lo.allowExternal = opt.allowExternal;
+  lo.ignoreExtensions = opt.ignoreExtensions;
   const GltfLoadResult geo = loadGltf(file, lo);
   const BlockMesh& m = geo.mesh;
 

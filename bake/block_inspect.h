@@ -6,6 +6,8 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -14,6 +16,7 @@ namespace aobake {
 struct BlockInspectOptions {
   int resolution = 512;        // the map resolution the UV sets are measured at (the bake's default)
   bool allowExternal = false;  // as `aobake bake --allow-external`
+  std::vector<std::string> ignoreExtensions;  // as `aobake bake --ignore-extension`
 };
 
 // Throws InputError (the reader's messages) when the file cannot be loaded as a block.

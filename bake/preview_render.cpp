@@ -483,7 +483,7 @@ class SceneLoader {
         k.map = dir / fs::u8path(j.at("outputs").at("ao").get<std::string>());
         k.resolution = j.contains("texels") ? j["texels"].value("resolution", 0) : 0;
         k.block = addBlock(j.at("block").get<std::string>(), input, j.at("uvSet").get<int>(),
-                           j.at("inputHash").get<std::string>(), who);
+                           j.at("inputHash").get<std::string>(), who, recordedLoadOptions(j));
       } catch (const json::exception& e) {
         throw InputError(who + pathString(report) + ": not a valid NAME.bake.json (" + e.what() + ")");
       }
@@ -495,11 +495,14 @@ class SceneLoader {
   }
 
   // A glTF block; inputHash (when known) is checked against the file read.
-  int addBlock(const std::string& name, const fs::path& gltf, int uvSet, const std::string& inputHash, const std::string& who) {
-    GltfLoadOptions lo;
+  // `recorded`: the bake report's load options (its --allow-external and --ignore-extension), if any.
+  int addBlock(const std::string& name, const fs::path& gltf, int uvSet, const std::string& inputHash, const std::string& who,
+               const GltfLoadOptions& recorded = {}) {
+    GltfLoadOptions lo = recorded;
     lo.uvSet = uvSet;
     lo.requireUv = uvSet >= 0;
-    lo.allowExternal = opt_.allowExternal;
+    lo.allowExternal = opt_.allowExternal || recorded.allowExternal;
+    lo.ignoreExtensions.insert(lo.ignoreExtensions.end(), opt_.ignoreExtensions.begin(), opt_.ignoreExtensions.end());
     GltfLoadResult r;
     try {
       r = loadGltf(gltf, lo);
@@ -626,7 +629,8 @@ void loadGltfBlock(SceneLoader& L, const fs::path& gltf, const PreviewLoadOption
         own = r.parent_path() / fs::u8path(j.at("outputs").at("ao").get<std::string>());
         res = j.contains("texels") ? j["texels"].value("resolution", 0) : 0;
         // The given file, on the UV set the maps were baked on; the hash says whether the map still fits it.
-        block = L.addBlock(name, gltf, j.at("uvSet").get<int>(), j.at("inputHash").get<std::string>(), who);
+        block = L.addBlock(name, gltf, j.at("uvSet").get<int>(), j.at("inputHash").get<std::string>(), who,
+                           recordedLoadOptions(j));
       } catch (const json::exception& e) {
         throw InputError(who + pathString(r) + ": not a valid NAME.bake.json (" + e.what() + ")");
       }

@@ -195,6 +195,7 @@ uint8_t encodeSrgb8(float linear);
 struct PreviewLoadOptions {
   std::filesystem::path mapsDir;   // for .glb/.gltf inputs
   bool allowExternal = false;      // glTF buffers outside the asset's folder
+  std::vector<std::string> ignoreExtensions;  // required glTF extensions to load anyway (a block's report adds its own)
 };
 
 PreviewScene loadPreviewScene(const std::filesystem::path& input, const PreviewLoadOptions& opt = {},

@@ -36,7 +36,9 @@ struct RefBlock {
   TexelMap texels;
   std::unique_ptr<BlockScene> scene;
   int gutter = 0;
-  int samples = 256;
+  int samples = 256;         // the block's fixed sample count, or
+  double targetError = 0.0;  // its adaptive target (> 0) and cap
+  int maxSamples = 16384;
   uint64_t seed = 0;
   bool ignoreBackfaces = false;
 };
@@ -65,9 +67,14 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
       R.gutter = p.at("gutter").get<int>();
       R.seed = p.at("seed").get<uint64_t>();
       R.ignoreBackfaces = p.at("ignoreBackfaces").get<bool>();
-      R.samples = p.contains("samples") ? p["samples"].get<int>() : 256;
+      if (p.contains("targetError")) {
+        R.targetError = p.at("targetError").get<double>();
+        R.maxSamples = p.at("maxSamples").get<int>();
+      } else {
+        R.samples = p.at("samples").get<int>();
+      }
       int ss = p.at("supersample").get<int>();
-      GltfLoadOptions lo;
+      GltfLoadOptions lo = recordedLoadOptions(R.baked.json);
       lo.uvSet = R.baked.uvSet;
       GltfLoadResult loaded = loadGltf(R.baked.input, lo);
       if (hashFiles(loaded.files) != R.baked.json.at("inputHash").get<std::string>())
@@ -131,9 +138,17 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
     target.originScale = float(B.scene->scale() * maxScale);
     target.isBackface = [&level](const Hit& h, const glm::vec3& dir) { return level.isBackface(h, dir); };
     AoBakeOptions ao;
-    ao.samples = opt.samples > 0 ? opt.samples : B.samples;
-    ao.targetError = opt.targetError;
-    ao.maxSamples = opt.maxSamples;
+    // The block's own sampling (fixed or adaptive) unless the command gives one: the same sampler and
+    // seed as the block bake, so a lone block's reference is its bake.
+    if (opt.samples > 0 || opt.targetError > 0) {
+      ao.samples = opt.samples > 0 ? opt.samples : B.samples;
+      ao.targetError = opt.targetError;
+      ao.maxSamples = opt.maxSamples;
+    } else {
+      ao.samples = B.samples;
+      ao.targetError = B.targetError;
+      ao.maxSamples = B.maxSamples;
+    }
     ao.distance = D;
     ao.seed = B.seed;
     // Contact distance in level-space metres: a fraction of D, or of the block's size when D is unbounded.

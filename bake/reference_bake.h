@@ -25,7 +25,8 @@
 namespace aobake {
 
 struct ReferenceOptions {
-  int samples = 0;            // rays per texel; 0 = each block's own bake setting (default 256 if adaptive)
+  int samples = 0;            // rays per texel; 0 (and no targetError) = each block's own bake setting,
+                              // fixed or adaptive (its target error and cap)
   double targetError = 0.0;   // > 0: adaptive to this standard error instead
   int maxSamples = 16384;
   double contactFraction = 0.01;  // contact distance as a fraction of D (or of the block size, D = inf);

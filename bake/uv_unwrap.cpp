@@ -832,6 +832,7 @@ UnwrapResult unwrapGltf(const fs::path& in, const fs::path& outGlb, const Unwrap
   lo.uvSet = -1;
   lo.requireUv = false;
   lo.allowExternal = opt.allowExternal;
+  lo.ignoreExtensions = opt.ignoreExtensions;
   GltfLoadResult loaded = loadGltf(in, lo);
   const BlockMesh& mesh = loaded.mesh;
   GltfUvWriter writer(in, opt.allowExternal);

@@ -57,6 +57,7 @@ struct UnwrapOptions {
   double maxChartStretch = 2.0;         // LSCM charts with a larger max(s, 1/s) are split
   double weldTolerance = 1e-6;          // vertex welding, relative to the block's largest extent
   bool allowExternal = false;           // glTF buffers outside the asset's folder
+  std::vector<std::string> ignoreExtensions;  // required glTF extensions to load anyway
 };
 
 struct UnwrapReport {

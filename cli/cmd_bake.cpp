@@ -136,6 +136,8 @@ Runner addBakeCommand(CLI::App& app) {
   c->add_option("--seed", a->opt.seed, "Sampling seed")->default_val(d.seed);
   c->add_flag("--force", a->opt.force, "Bake even when the outputs are up to date");
   c->add_flag("--allow-external", a->opt.allowExternal, "Read glTF buffers outside the asset's folder");
+  c->add_option("--ignore-extension", a->opt.ignoreExtensions, "Load a block although it requires this glTF extension (repeatable): for extensions that do not change geometry")
+      ->allow_extra_args(false);
   c->add_flag("--unwrap", a->opt.unwrap,
               "Generate lightmap UVs first (a copy NAME.unwrapped.glb in DIR with a new TEXCOORD set) and bake on them");
   c->add_flag("--allow-overlap", a->opt.allowOverlap,

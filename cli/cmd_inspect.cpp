@@ -26,6 +26,7 @@ struct InspectArgs {
   bool json = false;
   int resolution = 512;
   bool allowExternal = false;
+  std::vector<std::string> ignoreExtensions;
 };
 
 void printBlock(const nlohmann::json& b) {
@@ -141,6 +142,7 @@ int runInspect(const InspectArgs& a) {
     BlockInspectOptions bo;
     bo.resolution = a.resolution;
     bo.allowExternal = a.allowExternal;
+    bo.ignoreExtensions = a.ignoreExtensions;
     out["block"] = inspectBlock(file, bo);
   } else {
     throw InputError(a.file + ": unknown file type (expected .exr, .png, .json, .gltf or .glb)");
@@ -202,6 +204,8 @@ Runner addInspectCommand(CLI::App& app) {
       ->default_val(512)
       ->check(CLI::Range(1, 16384));
   c->add_flag("--allow-external", a->allowExternal, "For a block: read buffers outside its folder");
+  c->add_option("--ignore-extension", a->ignoreExtensions, "Load a block although it requires this glTF extension (repeatable): for extensions that do not change geometry")
+      ->allow_extra_args(false);
   return [a](const Context&) { return runInspect(*a); };
 }
 

@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <filesystem>
 
+#include <nlohmann/json.hpp>
+
 #include "bake/errors.h"
 #include "bake/tclip.h"
 #include "cli/commands.h"
@@ -46,20 +48,32 @@ int runTclip(const TclipArgs& a, const Context& ctx) {
   img.set("aobake:bilinearMaxError", float(bilinear));
   writeExr(fs::u8path(a.out), img);
 
+  nlohmann::json report = {{"file", a.out}, {"size", a.size}, {"method", a.method}, {"seconds", seconds},
+                            {"bilinearMaxError", bilinear}};
+  if (numeric) {
+    report["points"] = a.points;
+    report["numeric"] = nlohmann::json::array();
+    for (int n = 256;; n *= 4) {
+      int pts = std::min(n, a.points);
+      auto s0 = std::chrono::steady_clock::now();
+      double e = tclipNumericMaxError(pts, a.size);
+      double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
+      report["numeric"].push_back({{"points", pts}, {"maxError", e}, {"seconds", sec}});
+      if (pts == a.points) break;
+    }
+  }
+  if (a.json) {
+    std::printf("%s\n", report.dump(2).c_str());
+    return 0;
+  }
   std::printf("wrote %s: %d x %d, method %s%s, %.3f s\n", a.out.c_str(), a.size, a.size, a.method.c_str(),
               numeric ? (" (" + std::to_string(a.points) + " points)").c_str() : "", seconds);
   std::printf("worst bilinear-interpolation error against the closed form: %.3e\n", bilinear);
   if (numeric) {
     std::printf("numeric method against the closed form (at the table's texel centres):\n");
     std::printf("  %10s  %12s  %10s\n", "points", "max error", "seconds");
-    for (int n = 256;; n *= 4) {
-      int pts = std::min(n, a.points);
-      auto s0 = std::chrono::steady_clock::now();
-      double e = tclipNumericMaxError(pts, a.size);
-      double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
-      std::printf("  %10d  %12.3e  %10.3f\n", pts, e, sec);
-      if (pts == a.points) break;
-    }
+    for (const auto& r : report["numeric"])
+      std::printf("  %10d  %12.3e  %10.3f\n", r["points"].get<int>(), r["maxError"].get<double>(), r["seconds"].get<double>());
   }
   return 0;
 }
@@ -78,6 +92,7 @@ Runner addTclipCommand(CLI::App& app) {
       ->default_val("closed")
       ->check(CLI::IsMember({"closed", "numeric"}));
   c->add_option("--points", a->points, "Points on the sphere for --method numeric")->default_val(65536);
+  c->add_flag("--json", a->json, "Print the report (file, size, method, seconds, bilinear error, numeric errors) as JSON");
   return [a](const Context& ctx) { return runTclip(*a, ctx); };
 }
 

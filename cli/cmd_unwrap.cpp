@@ -59,6 +59,8 @@ Runner addUnwrapCommand(CLI::App& app) {
   c->add_option("--angle", a->opt.chartAngleDegrees, "Chart growth: max angle (degrees) between a face and its chart's average normal")
       ->default_val(d.chartAngleDegrees);
   c->add_flag("--allow-external", a->opt.allowExternal, "Read glTF buffers outside the asset's folder");
+  c->add_option("--ignore-extension", a->opt.ignoreExtensions, "Load a block although it requires this glTF extension (repeatable): for extensions that do not change geometry")
+      ->allow_extra_args(false);
   c->add_flag("--json", a->json, "Print the quality report as JSON on stdout");
   c->add_flag("-q,--quiet", a->quiet, "Print errors only");
   return [a](const Context& ctx) { return runUnwrap(*a, ctx); };

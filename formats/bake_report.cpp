@@ -10,6 +10,15 @@ namespace fs = std::filesystem;
 
 namespace aobake {
 
+GltfLoadOptions recordedLoadOptions(const nlohmann::json& report) {
+  GltfLoadOptions lo;
+  lo.uvSet = report.at("uvSet").get<int>();
+  const nlohmann::json& p = report.at("parameters");
+  lo.allowExternal = p.value("allowExternal", false);
+  if (p.contains("ignoreExtensions")) lo.ignoreExtensions = p["ignoreExtensions"].get<std::vector<std::string>>();
+  return lo;
+}
+
 nlohmann::json distanceToJson(float d) {
   if (std::isinf(d)) return "inf";
   return d;

@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "formats/gltf_reader.h"
+
 namespace aobake {
 
 nlohmann::json distanceToJson(float d);
@@ -18,5 +20,10 @@ std::string relativePathString(const std::filesystem::path& p, const std::filesy
 
 // Reads a JSON file; throws InputError "FILE: invalid JSON: ..." or "FILE: cannot read".
 nlohmann::json readJsonFile(const std::filesystem::path& file);
+
+// How a NAME.bake.json's block is read again (the reference, preview): its recorded UV set, and the
+// --allow-external and --ignore-extension choices the bake was made with (parameters allowExternal,
+// ignoreExtensions; absent = off).
+GltfLoadOptions recordedLoadOptions(const nlohmann::json& report);
 
 }  // namespace aobake

@@ -38,14 +38,19 @@ using OmMesh = OpenMesh::TriMesh_ArrayKernelT<OmTraits>;
 
 // Extensions that change how geometry must be decoded and that aobake does not decode.
 const std::set<std::string> kCompression = {"KHR_draco_mesh_compression", "EXT_meshopt_compression"};
-// Required extensions that aobake understands or that do not affect geometry.
+// Required extensions that aobake decodes or that do not affect geometry (besides KHR_materials_*).
 const std::set<std::string> kUnderstood = {
     "KHR_mesh_quantization", "KHR_texture_transform", "EXT_mesh_gpu_instancing",
-    "KHR_materials_unlit", "KHR_materials_emissive_strength", "KHR_materials_ior",
-    "KHR_materials_specular", "KHR_materials_transmission", "KHR_materials_volume",
-    "KHR_materials_clearcoat", "KHR_materials_sheen", "KHR_materials_variants",
-    "KHR_materials_iridescence", "KHR_materials_anisotropy", "KHR_materials_pbrSpecularGlossiness",
-    "KHR_texture_basisu", "EXT_texture_webp", "KHR_lights_punctual", "KHR_materials_dispersion"};
+    "KHR_texture_basisu", "EXT_texture_webp", "EXT_texture_avif", "KHR_lights_punctual",
+    "KHR_materials_pbrSpecularGlossiness"};
+
+}  // namespace
+
+bool knownNonGeometryExtension(const std::string& name) {
+  return kUnderstood.count(name) > 0 || name.rfind("KHR_materials_", 0) == 0;
+}
+
+namespace {
 
 // Filesystem callbacks for tinygltf: no shell expansion of paths, and no reads outside the asset's
 // folder unless allowed (a build machine bakes files it did not author).
@@ -941,8 +946,13 @@ void Reader::run() {
     if (kCompression.count(ext))
       fail(name_ + ": requires " + ext + ", which aobake does not decode; re-export the block without mesh "
                    "compression (e.g. Blender's glTF exporter with Compression off)");
-    if (!kUnderstood.count(ext))
-      out_.warnings.push_back(name_ + ": requires extension " + ext + ", which aobake ignores");
+    if (knownNonGeometryExtension(ext)) continue;
+    if (std::find(opt_.ignoreExtensions.begin(), opt_.ignoreExtensions.end(), ext) != opt_.ignoreExtensions.end()) {
+      out_.warnings.push_back(name_ + ": requires extension " + ext + ", ignored as asked (--ignore-extension)");
+      continue;
+    }
+    fail(name_ + ": requires extension " + ext + ", which aobake does not know (glTF loaders must refuse such "
+                 "a file); if it does not change the geometry, bake anyway with --ignore-extension " + ext);
   }
 
   int scene = model_.defaultScene;

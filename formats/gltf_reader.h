@@ -7,6 +7,11 @@
 // in their rest pose (the joints' transforms), as a viewer shows the file without animation. Missing
 // normals are computed with OpenMesh (angle-weighted, keeping the file's vertex splits). Every error names
 // the file, mesh and primitive and is thrown as InputError.
+//
+// Required extensions: those the reader decodes (KHR_mesh_quantization, KHR_texture_transform,
+// EXT_mesh_gpu_instancing) and those known not to change geometry (knownNonGeometryExtension: material,
+// texture and light extensions) load; Draco and meshopt compression are refused with the way out; any
+// other required extension is refused (exit 3) naming it and --ignore-extension, unless ignored.
 #pragma once
 
 #include <cstdint>
@@ -22,6 +27,10 @@ struct GltfLoadOptions {
   int uvSet = 0;               // TEXCOORD_n read into BlockMesh::uvs; -1 reads none
   bool requireUv = true;       // a primitive without TEXCOORD_n is an error (else: the block has no UVs)
   bool allowExternal = false;  // accept buffer URIs that are absolute or leave the asset's folder
+  // Required extensions (glTF's extensionsRequired) to load anyway, as if they were absent
+  // (--ignore-extension). Without it, an asset requiring an extension the reader neither decodes nor
+  // knows to leave geometry alone is refused, as glTF 2.0 asks of loaders (section 3.12).
+  std::vector<std::string> ignoreExtensions;
   // Limits on the flattened block, checked before its arrays are allocated, so that a broken or hostile
   // file (an accessor count of 2^31 over a 12-byte buffer, a mesh instanced a million times) fails with
   // InputError instead of exhausting memory. The defaults are far beyond any building block; fuzzers
@@ -39,6 +48,11 @@ struct GltfLoadResult {
   size_t nodeInstances = 0;         // mesh instances placed (nodes x GPU instances)
   std::vector<std::filesystem::path> files;  // the glTF file and every external buffer it read
 };
+
+// Whether a required extension leaves geometry as the reader reads it: KHR_materials_* (any material
+// extension), KHR_texture_basisu, EXT_texture_webp, EXT_texture_avif, KHR_lights_punctual, and the ones
+// the reader decodes itself.
+bool knownNonGeometryExtension(const std::string& name);
 
 // Throws InputError with "FILE: mesh M "NAME" primitive P: what" style messages.
 GltfLoadResult loadGltf(const std::filesystem::path& file, const GltfLoadOptions& options = {});

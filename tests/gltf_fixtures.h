@@ -166,6 +166,14 @@ inline std::vector<BrokenCase> brokenGltfCases(const std::filesystem::path& dir)
   }
   {
     json j = quadGltf(q);
+    j["extensionsUsed"] = {"EXT_made_up_geometry"};
+    j["extensionsRequired"] = {"EXT_made_up_geometry"};
+    add("unknown required extension", "required-unknown.gltf", j,
+        "requires extension EXT_made_up_geometry, which aobake does not know (glTF loaders must refuse such a file); "
+        "if it does not change the geometry, bake anyway with --ignore-extension EXT_made_up_geometry");
+  }
+  {
+    json j = quadGltf(q);
     j["meshes"][0]["primitives"][0]["mode"] = 1;
     add("only lines", "lines.gltf", j, "no triangles");
   }

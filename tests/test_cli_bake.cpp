@@ -49,6 +49,33 @@ TEST(CliBake, BrokenInputsExitThreeWithOneMessageAndReplaceNothing) {
   }
 }
 
+TEST(CliBake, IgnoredRequiredExtensionBakesAndIsRecordedForTheReference) {
+  fs::path d = scratchDir("cli-ignore-extension");
+  nlohmann::json j = quadGltf(QuadData{});
+  j["extensionsUsed"] = j["extensionsRequired"] = {"EXT_made_up_geometry"};
+  writeJson(d / "odd.gltf", j);
+  const std::string common = " -o " + q(d / "baked") + " --resolution 16 --samples 16 --grid 4 --grid-samples 16";
+  EXPECT_EQ(runAobake("bake " + q(d / "odd.gltf") + common + " -q").code, 3);
+  EXPECT_FALSE(fs::exists(d / "baked" / "odd.bake.json"));
+  // Repeatable, one name each: the input after it stays an input.
+  RunResult r = runAobake("bake --ignore-extension EXT_made_up_geometry --ignore-extension EXT_other " + q(d / "odd.gltf") +
+                          common + " --json -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  nlohmann::json rep = nlohmann::json::parse(r.out)[0];
+  EXPECT_EQ(rep["parameters"]["ignoreExtensions"], nlohmann::json::array({"EXT_made_up_geometry", "EXT_other"}));
+  bool warned = false;
+  for (const auto& w : rep["warnings"]) warned |= w.get<std::string>().find("ignored as asked") != std::string::npos;
+  EXPECT_TRUE(warned) << rep["warnings"].dump();
+  // The reference reads the block again with the same choice.
+  writeText(d / "level.json", nlohmann::json({{"version", 1}, {"blocks", {{"odd", "baked/odd.bake.json"}}},
+                                              {"instances", {{{"block", "odd"}}}}}).dump());
+  RunResult ref = runAobake("reference " + q(d / "level.json") + " -o " + q(d / "ref") + " -q");
+  EXPECT_EQ(ref.code, 0) << ref.err;
+  // inspect refuses the block too, and takes the same option.
+  EXPECT_EQ(runAobake("inspect " + q(d / "odd.gltf")).code, 3);
+  EXPECT_EQ(runAobake("inspect " + q(d / "odd.gltf") + " --ignore-extension EXT_made_up_geometry").code, 0);
+}
+
 TEST(CliBake, UsageErrorsExitTwo) {
   EXPECT_EQ(runAobake("bake").code, 2);
   EXPECT_EQ(runAobake("bake x.glb").code, 2);  // no -o

@@ -50,6 +50,20 @@ TEST(CliTclip, NumericMethodPrintsErrorFallingWithPoints) {
   EXPECT_EQ(rows.back().first, 16384);
   EXPECT_LT(rows.back().second, rows.front().second / 4);
   EXPECT_EQ(runAobake("tclip -o " + q(d / "x.exr") + " --method magic").code, 2);
+  // --json: the same rows and the table's bilinear error, as written into the file's header.
+  RunResult j = runAobake("tclip -o " + q(d / "j.exr") + " --method numeric --points 16384 --json");
+  ASSERT_EQ(j.code, 0) << j.err;
+  nlohmann::json rep = nlohmann::json::parse(j.out);
+  ASSERT_EQ(rep["numeric"].size(), rows.size());
+  for (size_t k = 0; k < rows.size(); ++k) {
+    EXPECT_EQ(rep["numeric"][k]["points"].get<int>(), rows[k].first);
+    EXPECT_NEAR(rep["numeric"][k]["maxError"].get<double>(), rows[k].second, 1e-3 * rows[k].second);  // %.3e above
+  }
+  EXPECT_EQ(rep["size"], 64);
+  EXPECT_EQ(rep["method"], "numeric");
+  const ExrImage img = readExr(d / "j.exr");
+  EXPECT_FLOAT_EQ(float(rep["bilinearMaxError"].get<double>()),
+                  std::get<float>(img.attribute("aobake:bilinearMaxError")->value));
 }
 
 TEST(CliInspect, ShowsGridsMapsAndReports) {

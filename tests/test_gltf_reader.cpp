@@ -207,6 +207,45 @@ TEST(GltfReader, BrokenFilesNameTheFileAndElement) {
   }
 }
 
+TEST(GltfReader, RequiredExtensionsLoadOnlyWhenKnownOrIgnored) {
+  // glTF 2.0 section 3.12: a loader must not load an asset whose required extensions it does not support.
+  fs::path d = scratchDir("gltf-required");
+  QuadData q;
+  auto requiring = [&](const std::string& file, const std::vector<std::string>& exts) {
+    nlohmann::json j = quadGltf(q);
+    j["extensionsUsed"] = exts;
+    j["extensionsRequired"] = exts;
+    writeJson(d / file, j);
+    return d / file;
+  };
+  // Material, texture and light extensions leave geometry alone: they load without a word, including a
+  // KHR_materials_ extension newer than this list.
+  const fs::path known = requiring("known.gltf", {"KHR_materials_clearcoat", "KHR_materials_future_thing",
+                                                  "KHR_texture_basisu", "EXT_texture_webp", "KHR_lights_punctual"});
+  GltfLoadResult k = loadGltf(known);
+  EXPECT_EQ(k.mesh.triangles.size(), 2u);
+  EXPECT_TRUE(k.warnings.empty());
+  // An unknown one is refused, naming it and the way out; ignored, it loads with a warning.
+  const fs::path unknown = requiring("unknown.gltf", {"KHR_materials_clearcoat", "EXT_made_up_geometry"});
+  const std::string e = loadError(unknown, 0);
+  EXPECT_NE(e.find("unknown.gltf: requires extension EXT_made_up_geometry"), std::string::npos) << e;
+  EXPECT_NE(e.find("--ignore-extension EXT_made_up_geometry"), std::string::npos) << e;
+  GltfLoadOptions o;
+  o.ignoreExtensions = {"EXT_made_up_geometry"};
+  GltfLoadResult r = loadGltf(unknown, o);
+  EXPECT_EQ(r.mesh.triangles.size(), 2u);
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("EXT_made_up_geometry, ignored as asked"), std::string::npos) << r.warnings[0];
+  // Ignoring another extension does not help; compression is refused even when ignored (its data is not there).
+  o.ignoreExtensions = {"EXT_other"};
+  EXPECT_THROW(loadGltf(unknown, o), InputError);
+  o.ignoreExtensions = {"KHR_draco_mesh_compression"};
+  EXPECT_THROW(loadGltf(requiring("draco.gltf", {"KHR_draco_mesh_compression"}), o), InputError);
+  EXPECT_TRUE(knownNonGeometryExtension("KHR_materials_sheen"));
+  EXPECT_FALSE(knownNonGeometryExtension("KHR_draco_mesh_compression"));
+  EXPECT_FALSE(knownNonGeometryExtension("EXT_made_up_geometry"));
+}
+
 TEST(GltfReader, DegenerateTrianglesAreSkippedAndCounted) {
   fs::path d = scratchDir("gltf-degenerate");
   BlockMesh m;

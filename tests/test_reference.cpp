@@ -34,18 +34,32 @@ void writeLayout(const fs::path& p, const json& instances) {
 }  // namespace
 
 TEST(Reference, LoneBlockEqualsItsOwnBake) {
-  fs::path d = scratchDir("ref-lone");
-  writeCorner(d / "corner.glb");
-  BakeOptions o;
-  o.resolution = 48, o.samples = 64, o.distance = 1.5f, o.seed = 7, o.supersample = 2, o.gridPoints = 8, o.gridSamples = 64;
-  bakeBlockFile(d / "corner.glb", d / "baked", o);
-  writeLayout(d / "lone.json", json::array({{{"name", "c"}, {"block", "corner"}}}));
-  ReferenceOptions ro;
-  json m = referenceLevel(d / "lone.json", d / "ref", ro);
-  ExrImage own = readExr(d / "baked" / "corner.ao.exr"), ref = readExr(d / "ref" / "c.ao.exr");
-  ASSERT_EQ(own.planes[0].size(), ref.planes[0].size());
-  EXPECT_EQ(0, std::memcmp(own.planes[0].data(), ref.planes[0].data(), own.planes[0].size() * 4));
-  EXPECT_EQ(m["totals"]["rays"].get<uint64_t>(), json::parse(readAll(d / "baked" / "corner.bake.json"))["ao"]["raysCast"].get<uint64_t>());
+  // With fixed and with adaptive sampling (the reference takes the block's own: its target error and cap,
+  // not a fixed count), a lone block's reference is its bake bit for bit, and nothing in it is hidden.
+  for (const double targetError : {0.0, 0.04}) {
+    SCOPED_TRACE(targetError > 0 ? "adaptive" : "fixed");
+    fs::path d = scratchDir(targetError > 0 ? "ref-lone-adaptive" : "ref-lone");
+    writeCorner(d / "corner.glb");
+    BakeOptions o;
+    o.resolution = 48, o.samples = 64, o.distance = 1.5f, o.seed = 7, o.supersample = 2, o.gridPoints = 8, o.gridSamples = 64;
+    o.targetError = targetError, o.maxSamples = 1024;
+    bakeBlockFile(d / "corner.glb", d / "baked", o);
+    writeLayout(d / "lone.json", json::array({{{"name", "c"}, {"block", "corner"}}}));
+    ReferenceOptions ro;
+    json m = referenceLevel(d / "lone.json", d / "ref", ro);
+    ExrImage own = readExr(d / "baked" / "corner.ao.exr"), ref = readExr(d / "ref" / "c.ao.exr");
+    ASSERT_EQ(own.planes[0].size(), ref.planes[0].size());
+    EXPECT_EQ(0, std::memcmp(own.planes[0].data(), ref.planes[0].data(), own.planes[0].size() * 4));
+    const json bake = json::parse(readAll(d / "baked" / "corner.bake.json"));
+    EXPECT_EQ(m["totals"]["rays"].get<uint64_t>(), bake["ao"]["raysCast"].get<uint64_t>());
+    EXPECT_EQ(m["totals"]["hiddenTexels"], 0);
+    if (targetError > 0) {
+      // Adaptive: some texels stopped early, some went on, so the count is neither 64 per sample point
+      // nor fixed (the old reference cast 256 per texel here).
+      const uint64_t covered = bake["texels"]["covered"].get<uint64_t>();
+      EXPECT_NE(m["totals"]["rays"].get<uint64_t>(), 256 * covered);
+    }
+  }
 }
 
 TEST(Reference, NeighboursOccludeAndFarLevelsMatch) {
