@@ -103,7 +103,7 @@ bool AoGrid::sample(const glm::dvec3& p, float& outA, glm::vec3& outD) const {
 }
 
 PlaneLookup AoGrid::samplePlane(const glm::dvec3& p, const glm::dvec3& n, double offset, GridSample& plane,
-                                GridSample& plain) const {
+                                GridSample& plain, const uint32_t* owner, uint32_t self) const {
   plane = plain = GridSample{};
   if (points() == 0 || !contains(p)) return PlaneLookup::Outside;
   const bool offsetLookup = offset != 0.0 && std::isfinite(offset);
@@ -135,7 +135,7 @@ PlaneLookup AoGrid::samplePlane(const glm::dvec3& p, const glm::dvec3& n, double
     }
   }
   const double tolerance = -1e-6 * hmin;
-  double allA = 0.0, frontW = 0.0, frontA = 0.0;
+  double allA = 0.0, allW = 0.0, frontW = 0.0, frontA = 0.0;
   glm::dvec3 allD(0.0), frontD(0.0);
   bool facing = false;
   for (int k = 0; k < 8; ++k) {
@@ -143,9 +143,11 @@ PlaneLookup AoGrid::samplePlane(const glm::dvec3& p, const glm::dvec3& n, double
     const double w = wa[0][b0] * wa[1][b1] * wa[2][b2];
     if (!(w > 0.0)) continue;
     const size_t idx = off[0][b0] + off[1][b1] + off[2][b2];
+    if (owner && owner[idx] != UINT32_MAX && owner[idx] != self) continue;  // inside a third instance
     const double a = double(A[idx]);
     const glm::dvec3 dk = hasDirection ? glm::dvec3(d[idx]) : glm::dvec3(0.0);
     allA += w * a;
+    allW += w;
     allD += w * dk;
     if (da[0][b0] + da[1][b1] + da[2][b2] < tolerance) continue;  // behind the receiver's tangent plane
     // An interior point (filled, no direction) in front: the receiver faces the neighbour's solid
@@ -155,8 +157,9 @@ PlaneLookup AoGrid::samplePlane(const glm::dvec3& p, const glm::dvec3& n, double
     frontA += w * a;
     frontD += (w * a) * dk;
   }
+  if (owner && !(allW > 0.0)) return samplePlane(p, n, offset, plane, plain);
   if (!offsetLookup) {
-    plain.A = float(allA);
+    plain.A = float(owner ? allA / allW : allA);
     const double len = glm::length(allD);
     if (hasDirection && len > 1e-12) plain.d = glm::vec3(allD / len);
   }

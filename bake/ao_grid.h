@@ -52,6 +52,11 @@ struct AoGrid {
   // (so nearly empty corners do not steer the direction) and d is normalized. Corners behind the plane
   // carry the neighbour's occlusion of the half-space the receiver cannot see: blending them in draws
   // dark lines along flush seams and wall feet. Along an axis of one point a corner sits at p.
+  // `owner` (optional, one entry per grid point): the instance whose solid the point lies in, UINT32_MAX
+  // for none (the compositor finds them, DESIGN.md 4); corners inside an instance other than `self`
+  // (the receiver) are left out of both samples, since their values are the inside of a third block
+  // (a wall's grid points under the floor it stands on), not space the receiver sees. When that leaves
+  // no corner, the lookup is made without `owner`.
   // Returns which case applied; only with Plane is `plane` set:
   // - Outside: p is outside the box (both samples A = 0);
   // - Facing: a corner in front of the plane is an interior point of the neighbour (A > 0 with no
@@ -64,7 +69,7 @@ struct AoGrid {
   //   negative offset, which the assembly refuses, gets there. Use `plain`: finite, as dark as the
   //   neighbour is there.
   PlaneLookup samplePlane(const glm::dvec3& p, const glm::dvec3& n, double offset, GridSample& plane,
-                          GridSample& plain) const;
+                          GridSample& plain, const uint32_t* owner = nullptr, uint32_t self = UINT32_MAX) const;
   // The smallest spacing between grid points along an axis with more than one point (metres of block
   // space; 0 when every axis has one point).
   double minSpacing() const;

@@ -42,7 +42,95 @@ struct Neighbour {
   glm::dmat3 normalToNeighbour;  // inverse-transpose of its linear part: receiver normals into j's block space
   glm::dmat3 dirToWorld;    // linear(T_j)
   double offset;            // plane lookup offset along n, metres of j's block space
+  double similarity;        // s > 0 when linear(T_j) is s times a rotation (or reflection): then n_w . d_w =
+                            // (linear(T_j)^T n_w / s) . d for a unit d, one product per texel instead of one
+                            // per sample; 0 otherwise (non-uniform scale or shear)
 };
+
+// s when the columns of m are orthogonal and of one length s (to 1e-9), else 0.
+double similarityScale(const glm::dmat3& m) {
+  const double s0 = glm::length(m[0]), s1 = glm::length(m[1]), s2 = glm::length(m[2]);
+  const double s = (s0 + s1 + s2) / 3.0, tol = 1e-9 * s;
+  if (!(s > 0) || std::fabs(s0 - s) > tol || std::fabs(s1 - s) > tol || std::fabs(s2 - s) > tol) return 0.0;
+  if (std::fabs(glm::dot(m[0], m[1])) > tol * s || std::fabs(glm::dot(m[0], m[2])) > tol * s ||
+      std::fabs(glm::dot(m[1], m[2])) > tol * s)
+    return 0.0;
+  return s;
+}
+
+// For every instance with a grid (and directions), the instance whose solid each of its grid points
+// lies in (UINT32_MAX: none): that instance's nearest grid point is an interior point (filled: A > 0,
+// no direction, DESIGN.md 3.4). Only the grid points inside the box of another block's interior points
+// are tested. In parallel over instances; deterministic (the lowest such instance wins).
+std::vector<std::vector<uint32_t>> gridPointOwners(const std::vector<CompositeBlock>& blocks,
+                                                   const std::vector<CompositeInstance>& instances,
+                                                   const std::vector<Box3>& gridBoxes, const BoxIndex& index) {
+  // Per block: the block-space box of its grid's interior points, grown by half a cell (the nearest
+  // grid point of a position within it may be interior).
+  std::vector<Box3> interiorBox(blocks.size());
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    const AoGrid* g = blocks[b].grid;
+    if (!g || !g->hasDirection) continue;
+    for (int k = 0; k < g->res.z; ++k)
+      for (int j = 0; j < g->res.y; ++j)
+        for (int i = 0; i < g->res.x; ++i) {
+          const size_t n = g->index(i, j, k);
+          if (g->A[n] > 0.0f && g->d[n] == glm::vec3(0.0f)) interiorBox[b].extend(glm::vec3(g->position(i, j, k)));
+        }
+    if (!interiorBox[b].empty()) {
+      const glm::vec3 half = 0.5f * g->bounds.size() / glm::max(glm::vec3(g->res - 1), glm::vec3(1.0f));
+      interiorBox[b].lo -= half, interiorBox[b].hi += half;
+    }
+  }
+  std::vector<glm::dmat4> inverse(instances.size());
+  for (size_t i = 0; i < instances.size(); ++i) inverse[i] = glm::inverse(instances[i].transform);
+  std::vector<std::vector<uint32_t>> owners(instances.size());
+  tbb::parallel_for(size_t(0), instances.size(), [&](size_t j) {
+    const AoGrid* g = blocks[instances[j].block].grid;
+    if (!g || !g->hasDirection || gridBoxes[j].empty()) return;
+    std::vector<uint32_t>& owner = owners[j];
+    for (uint32_t k : index.overlapping(gridBoxes[j])) {
+      const int kb = instances[k].block;
+      const AoGrid* h = blocks[kb].grid;
+      if (k == j || !h || !h->hasDirection || interiorBox[kb].empty()) continue;
+      const glm::dmat4 rel = inverse[k] * instances[j].transform;  // j's block space -> k's
+      // The grid points of j that can lie in k's interior: k's interior box in j's block space.
+      const Box3 box = transformBox(interiorBox[kb], inverse[j] * instances[k].transform);
+      int from[3], to[3];
+      bool none = false;
+      for (int a = 0; a < 3; ++a) {
+        const double lo = double(g->bounds.lo[a]), ext = double(g->bounds.hi[a]) - lo;
+        if (g->res[a] < 2 || !(ext > 0)) {
+          from[a] = to[a] = 0;
+          continue;
+        }
+        const double step = ext / double(g->res[a] - 1);
+        from[a] = std::max(0, int(std::ceil((double(box.lo[a]) - lo) / step)));
+        to[a] = std::min(g->res[a] - 1, int(std::floor((double(box.hi[a]) - lo) / step)));
+        none |= from[a] > to[a];
+      }
+      if (none) continue;
+      if (owner.empty()) owner.assign(g->points(), UINT32_MAX);
+      for (int kk = from[2]; kk <= to[2]; ++kk)
+        for (int jj = from[1]; jj <= to[1]; ++jj)
+          for (int ii = from[0]; ii <= to[0]; ++ii) {
+            const size_t m = g->index(ii, jj, kk);
+            if (owner[m] != UINT32_MAX) continue;  // a lower instance owns it already
+            const glm::dvec3 q = glm::dvec3(rel * glm::dvec4(g->position(ii, jj, kk), 1.0));
+            if (!h->contains(q)) continue;
+            int c[3];
+            for (int a = 0; a < 3; ++a) {
+              const double lo = double(h->bounds.lo[a]), ext = double(h->bounds.hi[a]) - lo;
+              const int r = h->res[a];
+              c[a] = r > 1 && ext > 0 ? std::clamp(int(std::lround((q[a] - lo) / ext * double(r - 1))), 0, r - 1) : 0;
+            }
+            const size_t n = h->index(c[0], c[1], c[2]);
+            if (h->A[n] > 0.0f && h->d[n] == glm::vec3(0.0f)) owner[m] = k;
+          }
+    }
+  });
+  return owners;
+}
 
 }  // namespace
 
@@ -64,6 +152,9 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
     if (g) gridBoxes[i] = transformBox(g->bounds, instances[i].transform);
   }
   BoxIndex index(gridBoxes);
+  const std::vector<std::vector<uint32_t>> owners =
+      opt.lookup == GridLookup::Plane ? gridPointOwners(blocks, instances, gridBoxes, index)
+                                      : std::vector<std::vector<uint32_t>>(instances.size());
 
   size_t totalTexels = 0;
   for (const auto& inst : instances) totalTexels += size_t(blocks[inst.block].height);
@@ -86,7 +177,7 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
         const AoGrid* g = blocks[other.block].grid;
         const glm::dmat4 rel = glm::inverse(other.transform) * inst.transform;
         nbs.push_back({j, g, rel, glm::inverseTranspose(glm::dmat3(rel)), glm::dmat3(other.transform),
-                       opt.lookupOffset * g->minSpacing()});
+                       opt.lookupOffset * g->minSpacing(), similarityScale(glm::dmat3(other.transform))});
       }
     const glm::dmat3 normalToWorld = glm::inverseTranspose(glm::dmat3(inst.transform));
     std::vector<uint8_t> reached(nbs.size(), 0);
@@ -111,7 +202,9 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
               const glm::dvec3 q = glm::dvec3(nb.toNeighbour * glm::dvec4(p, 1.0));
               // AO_j of a grid sample: T_clip(n_w . d_w, A) (cone), or A (simple, or a grid without d).
               const bool cone = opt.model == OcclusionModel::Cone && nb.grid->hasDirection;
+              const glm::dvec3 nInJ = nb.similarity > 0 ? glm::transpose(nb.dirToWorld) * nw / nb.similarity : glm::dvec3(0.0);
               auto cosine = [&](const GridSample& g) {
+                if (nb.similarity > 0) return glm::dot(nInJ, glm::dvec3(g.d));
                 const glm::dvec3 dw = nb.dirToWorld * glm::dvec3(g.d);
                 const double dl = glm::length(dw);
                 return dl > 0 ? glm::dot(nw, dw / dl) : 0.0;
@@ -131,7 +224,9 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
                 const double njl = glm::length(nj);
                 nj = njl > 0 ? nj / njl : glm::dvec3(0.0);
                 GridSample plane;
-                const PlaneLookup how = nb.grid->samplePlane(q, nj, nb.offset, plane, plain);
+                const std::vector<uint32_t>& owner = owners[nb.instance];
+                const PlaneLookup how = nb.grid->samplePlane(q, nj, nb.offset, plane, plain,
+                                                             owner.empty() ? nullptr : owner.data(), uint32_t(i));
                 if (how == PlaneLookup::Outside) continue;
                 const double cPlain = cone ? cosine(plain) : 0.0;
                 if (how == PlaneLookup::Plane) {

@@ -502,6 +502,40 @@ TEST(Seams, CrateOnAFloor) {
   expectWithin(plane, plain, 0.0105, 0.155);
 }
 
+TEST(Seams, CrateTwoCentimetresFromAWallOnAFloor) {
+  // Three instances: a crate standing on a floor slab 2 cm in front of a wall that stands on the same slab.
+  // The crate's back face faces the wall nearer than one grid cell; the wall's grid points under its foot
+  // lie inside the slab. Those corners are left out of the plane lookup (their values are the inside of a
+  // third block), so the back face's lowest rows keep the wall's occlusion.
+  Kit k = bakeKit("seams-crate-wall", {crateDef(), slabDef(), wallDef()});
+  Scene s = runScene(k, "cratewall",
+                     {{"floor", "slab", glm::dmat4(1.0)},
+                      {"wall", "wall", translate(-2, 0, -1.9)},
+                      {"crate", "crate", translate(0, 0, -1.8 + 0.02 + 0.5)}},
+                     1024);
+  auto [plane, plain] = report(s, "crate 2 cm from a wall on a floor");
+  expectHiddenIsContact(s);
+  // The crate's back face: the truth is nearly fully occluded (a 2 cm gap to a 3 m wall).
+  const InstanceTexels& crate = instanceOf(s, "crate");
+  const auto back = select(crate, [](glm::dvec3, glm::dvec3 n) { return along(n, {0, 0, -1}); });
+  auto rmsOn = [&](const std::vector<size_t>& texels, const std::vector<float>& assembled) {
+    double s2 = 0;
+    size_t n = 0;
+    for (size_t k2 : texels)
+      if (!crate.hidden[k2]) s2 += std::pow(double(assembled[k2]) - crate.V[k2], 2), ++n;
+    return std::sqrt(s2 / double(std::max<size_t>(n, 1)));
+  };
+  const double backPlane = rmsOn(back, crate.plane), backPlain = rmsOn(back, crate.plain);
+  std::printf("  crate's back face: %zu texels, RMS plane %.4f plain %.4f\n", back.size(), backPlane, backPlain);
+  EXPECT_GT(back.size(), 500u);
+  // Measured: the back face RMS 0.0344 (plain 0.0968; without leaving out the wall's corners inside the
+  // slab the plane lookup gives the plain value, 0.0968: checked by breaking it); the scene RMS 0.0193
+  // (plain 0.0276; 0.0241 with the break), max 0.289 (the L-corner's: a wall's bottom row at the slab).
+  EXPECT_LE(backPlane, 0.043);
+  EXPECT_LT(backPlane, 0.5 * backPlain);
+  expectWithin(plane, plain, 0.024, 0.36);
+}
+
 TEST(Seams, PostBetweenTwoWalls) {
   // The kit's straight run: wall, post, wall, the post as thick as the walls (its faces flush with
   // theirs); no floor, so the truth is V = 1 on every visible texel.
