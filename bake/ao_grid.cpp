@@ -103,7 +103,7 @@ bool AoGrid::sample(const glm::dvec3& p, float& outA, glm::vec3& outD) const {
 }
 
 PlaneLookup AoGrid::samplePlane(const glm::dvec3& p, const glm::dvec3& n, double offset, GridSample& plane,
-                                GridSample& plain, const uint32_t* owner, uint32_t self) const {
+                                GridSample& plain, const uint8_t* owner, uint8_t self) const {
   plane = plain = GridSample{};
   if (points() == 0 || !contains(p)) return PlaneLookup::Outside;
   const bool offsetLookup = offset != 0.0 && std::isfinite(offset);
@@ -143,7 +143,7 @@ PlaneLookup AoGrid::samplePlane(const glm::dvec3& p, const glm::dvec3& n, double
     const double w = wa[0][b0] * wa[1][b1] * wa[2][b2];
     if (!(w > 0.0)) continue;
     const size_t idx = off[0][b0] + off[1][b1] + off[2][b2];
-    if (owner && owner[idx] != UINT32_MAX && owner[idx] != self) continue;  // inside a third instance
+    if (owner && owner[idx] != 0 && owner[idx] != self) continue;  // inside a third instance
     const double a = double(A[idx]);
     const glm::dvec3 dk = hasDirection ? glm::dvec3(d[idx]) : glm::dvec3(0.0);
     allA += w * a;

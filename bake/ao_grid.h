@@ -52,9 +52,10 @@ struct AoGrid {
   // (so nearly empty corners do not steer the direction) and d is normalized. Corners behind the plane
   // carry the neighbour's occlusion of the half-space the receiver cannot see: blending them in draws
   // dark lines along flush seams and wall feet. Along an axis of one point a corner sits at p.
-  // `owner` (optional, one entry per grid point): the instance whose solid the point lies in, UINT32_MAX
-  // for none (the compositor finds them, DESIGN.md 4); corners inside an instance other than `self`
-  // (the receiver) are left out of both samples, since their values are the inside of a third block
+  // `owner` (optional, one byte per grid point): 0 where the point lies in no other instance's solid,
+  // else the caller's number (1..255) for the instance it lies in (the compositor finds them, DESIGN.md
+  // 4); corners inside an instance other than `self` (the receiver's number, 0 if it has none) are left
+  // out of both samples, since their values are the inside of a third block
   // (a wall's grid points under the floor it stands on), not space the receiver sees. When that leaves
   // no corner, the lookup is made without `owner`.
   // Returns which case applied; only with Plane is `plane` set:
@@ -69,7 +70,7 @@ struct AoGrid {
   //   negative offset, which the assembly refuses, gets there. Use `plain`: finite, as dark as the
   //   neighbour is there.
   PlaneLookup samplePlane(const glm::dvec3& p, const glm::dvec3& n, double offset, GridSample& plane,
-                          GridSample& plain, const uint32_t* owner = nullptr, uint32_t self = UINT32_MAX) const;
+                          GridSample& plain, const uint8_t* owner = nullptr, uint8_t self = 0) const;
   // The smallest spacing between grid points along an axis with more than one point (metres of block
   // space; 0 when every axis has one point).
   double minSpacing() const;

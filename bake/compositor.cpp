@@ -42,6 +42,8 @@ struct Neighbour {
   glm::dmat3 normalToNeighbour;  // inverse-transpose of its linear part: receiver normals into j's block space
   glm::dmat3 dirToWorld;    // linear(T_j)
   double offset;            // plane lookup offset along n, metres of j's block space
+  const uint8_t* owner;     // GridOwners::slot of j's grid points (null: none), and the receiver's slot
+  uint8_t self;
   double similarity;        // s > 0 when linear(T_j) is s times a rotation (or reflection): then n_w . d_w =
                             // (linear(T_j)^T n_w / s) . d for a unit d, one product per texel instead of one
                             // per sample; 0 otherwise (non-uniform scale or shear)
@@ -58,13 +60,24 @@ double similarityScale(const glm::dmat3& m) {
   return s;
 }
 
-// For every instance with a grid (and directions), the instance whose solid each of its grid points
-// lies in (UINT32_MAX: none): that instance's nearest grid point is an interior point (filled: A > 0,
-// no direction, DESIGN.md 3.4). Only the grid points inside the box of another block's interior points
-// are tested. In parallel over instances; deterministic (the lowest such instance wins).
-std::vector<std::vector<uint32_t>> gridPointOwners(const std::vector<CompositeBlock>& blocks,
-                                                   const std::vector<CompositeInstance>& instances,
-                                                   const std::vector<Box3>& gridBoxes, const BoxIndex& index) {
+// For every instance with a grid (and directions), which other instance's solid each of its grid points
+// lies in: that instance's nearest grid point is an interior point (filled: A > 0, no direction, DESIGN.md
+// 3.4). Stored compactly, one byte per point (the lookups read it beside A and d): 0 = none, s = the
+// instance list[s - 1]. Only the grid points inside the box of another block's interior points are
+// tested. In parallel over instances; deterministic (the lowest such instance wins). An instance whose
+// grid box holds the interiors of more than 255 others gets no owners (the lookups then use every corner).
+struct GridOwners {
+  std::vector<uint8_t> slot;    // per grid point
+  std::vector<uint32_t> list;   // instance of slot s at list[s - 1], ascending
+  uint8_t slotOf(uint32_t instance) const {
+    auto it = std::lower_bound(list.begin(), list.end(), instance);
+    return it != list.end() && *it == instance ? uint8_t(it - list.begin() + 1) : uint8_t(0);
+  }
+};
+
+std::vector<GridOwners> gridPointOwners(const std::vector<CompositeBlock>& blocks,
+                                        const std::vector<CompositeInstance>& instances,
+                                        const std::vector<Box3>& gridBoxes, const BoxIndex& index) {
   // Per block: the block-space box of its grid's interior points, grown by half a cell (the nearest
   // grid point of a position within it may be interior).
   std::vector<Box3> interiorBox(blocks.size());
@@ -84,11 +97,11 @@ std::vector<std::vector<uint32_t>> gridPointOwners(const std::vector<CompositeBl
   }
   std::vector<glm::dmat4> inverse(instances.size());
   for (size_t i = 0; i < instances.size(); ++i) inverse[i] = glm::inverse(instances[i].transform);
-  std::vector<std::vector<uint32_t>> owners(instances.size());
+  std::vector<GridOwners> owners(instances.size());
   tbb::parallel_for(size_t(0), instances.size(), [&](size_t j) {
     const AoGrid* g = blocks[instances[j].block].grid;
     if (!g || !g->hasDirection || gridBoxes[j].empty()) return;
-    std::vector<uint32_t>& owner = owners[j];
+    std::vector<uint32_t> owner;  // per grid point: the instance, UINT32_MAX = none
     for (uint32_t k : index.overlapping(gridBoxes[j])) {
       const int kb = instances[k].block;
       const AoGrid* h = blocks[kb].grid;
@@ -128,6 +141,18 @@ std::vector<std::vector<uint32_t>> gridPointOwners(const std::vector<CompositeBl
             if (h->A[n] > 0.0f && h->d[n] == glm::vec3(0.0f)) owner[m] = k;
           }
     }
+    if (owner.empty()) return;
+    GridOwners& o = owners[j];
+    for (uint32_t k : owner)
+      if (k != UINT32_MAX) o.list.push_back(k);
+    std::sort(o.list.begin(), o.list.end());
+    o.list.erase(std::unique(o.list.begin(), o.list.end()), o.list.end());
+    if (o.list.size() > 255) {
+      o.list.clear();
+      return;
+    }
+    o.slot.resize(owner.size());
+    for (size_t m = 0; m < owner.size(); ++m) o.slot[m] = owner[m] == UINT32_MAX ? 0 : o.slotOf(owner[m]);
   });
   return owners;
 }
@@ -152,9 +177,9 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
     if (g) gridBoxes[i] = transformBox(g->bounds, instances[i].transform);
   }
   BoxIndex index(gridBoxes);
-  const std::vector<std::vector<uint32_t>> owners =
-      opt.lookup == GridLookup::Plane ? gridPointOwners(blocks, instances, gridBoxes, index)
-                                      : std::vector<std::vector<uint32_t>>(instances.size());
+  const std::vector<GridOwners> owners = opt.lookup == GridLookup::Plane
+                                             ? gridPointOwners(blocks, instances, gridBoxes, index)
+                                             : std::vector<GridOwners>(instances.size());
 
   size_t totalTexels = 0;
   for (const auto& inst : instances) totalTexels += size_t(blocks[inst.block].height);
@@ -177,7 +202,8 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
         const AoGrid* g = blocks[other.block].grid;
         const glm::dmat4 rel = glm::inverse(other.transform) * inst.transform;
         nbs.push_back({j, g, rel, glm::inverseTranspose(glm::dmat3(rel)), glm::dmat3(other.transform),
-                       opt.lookupOffset * g->minSpacing(), similarityScale(glm::dmat3(other.transform))});
+                       opt.lookupOffset * g->minSpacing(), owners[j].slot.empty() ? nullptr : owners[j].slot.data(),
+                       owners[j].slotOf(uint32_t(i)), similarityScale(glm::dmat3(other.transform))});
       }
     const glm::dmat3 normalToWorld = glm::inverseTranspose(glm::dmat3(inst.transform));
     std::vector<uint8_t> reached(nbs.size(), 0);
@@ -224,9 +250,7 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
                 const double njl = glm::length(nj);
                 nj = njl > 0 ? nj / njl : glm::dvec3(0.0);
                 GridSample plane;
-                const std::vector<uint32_t>& owner = owners[nb.instance];
-                const PlaneLookup how = nb.grid->samplePlane(q, nj, nb.offset, plane, plain,
-                                                             owner.empty() ? nullptr : owner.data(), uint32_t(i));
+                const PlaneLookup how = nb.grid->samplePlane(q, nj, nb.offset, plane, plain, nb.owner, nb.self);
                 if (how == PlaneLookup::Outside) continue;
                 const double cPlain = cone ? cosine(plain) : 0.0;
                 if (how == PlaneLookup::Plane) {
