@@ -107,7 +107,10 @@ PlaneLookup AoGrid::samplePlane(const glm::dvec3& p, const glm::dvec3& n, double
   plane = plain = GridSample{};
   if (points() == 0 || !contains(p)) return PlaneLookup::Outside;
   const bool offsetLookup = offset != 0.0 && std::isfinite(offset);
-  if (offsetLookup) sample(p, plain.A, plain.d);
+  if (offsetLookup) {  // the plain sample is taken at p itself, with the same corners left out
+    GridSample atP;
+    samplePlane(p, n, 0.0, atP, plain, owner, self);
+  }
   glm::dvec3 q = p;
   if (offsetLookup)
     for (int a = 0; a < 3; ++a) q[a] = std::clamp(p[a] + offset * n[a], double(bounds.lo[a]), double(bounds.hi[a]));

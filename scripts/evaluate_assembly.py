@@ -195,8 +195,12 @@ def section(ctx, md):
             offsets[(l, f)] = c["overall"]["rms"]
             md.append(f"| {l} | {f} | {c['overall']['rms']:.4f} | {c['overall']['p99']:.4f} | {ss['rms']:.4f} |")
     gain = max(offsets[(l, 0.0)] - min(offsets[(l, f)] for f in [0.25, 0.5]) for l in layouts)
-    md.append(f"\nThe best offset gains at most {gain:.4f} visible RMS over no offset on these levels, "
-              + ("within the reference's noise, so the default stays 0.\n" if gain < 0.002 else "so it is worth a look.\n"))
+    if gain <= 0:
+        md.append(f"\nNo offset does better than none on these levels (the best loses {-gain:.4f} visible RMS), so the "
+                  "default stays 0.\n")
+    else:
+        md.append(f"\nThe best offset gains at most {gain:.4f} visible RMS over no offset on these levels, "
+                  + ("within the reference's noise, so the default stays 0.\n" if gain < 0.002 else "so it is worth a look.\n"))
 
     # 2.3 error by cause, on the room.
     by_cause(ctx, md, base, default_grid, srcs["room"], refs["room"], mres, msamples, kit)
