@@ -63,26 +63,53 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
   const glm::dmat3 normalMatrix = glm::inverseTranspose(glm::dmat3(target.toScene));
   std::vector<uint8_t> capped(N, 0);
 
+  const uint32_t probes = uint32_t(std::max(0, opt.insideProbes));
   ProgressTracker tracker(progress, "rays", coveredList.size());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, coveredList.size(), 64), [&](const tbb::blocked_range<size_t>& range) {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
+    std::vector<AoRayFrame> frames;
+    std::vector<glm::vec3> origins;
+    RayPacket16 packet;
     for (size_t k = range.begin(); k != range.end(); ++k) {
       const uint32_t texel = coveredList[k];
       const uint32_t sb = texels.sampleBegin[texel], sn = texels.sampleBegin[texel + 1] - sb;
       const uint32_t seed = aoTexelSeed(texel, opt.seed);
-      uint32_t n = 0, hits = 0, back = 0;
+      // Per sample point, once per texel: its frame and ray origin in the target's space.
+      frames.resize(sn), origins.resize(sn);
+      for (uint32_t j = 0; j < sn; ++j) {
+        const TexelSample& s0 = texels.samples[sb + j];
+        const TexelSample s = target.identity ? s0 : toTarget(s0, target.toScene, normalMatrix);
+        frames[j] = aoRayFrame(s);
+        origins[j] = offsetRayOrigin(s.p, s.ng, scale);
+      }
+      uint32_t n = 0, hits = 0, back = 0, probed = 0;
+      // Rays [n, n + count) in packets of up to 16. The first `probes` rays find their closest hit, which
+      // tells a back face (or a hit nearer than the contact distance); the rest are occlusion rays.
       auto cast = [&](uint32_t count) {
-        for (uint32_t c = 0; c < count; ++c, ++n) {
-          const TexelSample& s0 = texels.samples[sb + n % sn];
-          const TexelSample s = target.identity ? s0 : toTarget(s0, target.toScene, normalMatrix);
-          glm::vec3 dir = aoRayDirection(s, n, seed);
-          glm::vec3 org = offsetRayOrigin(s.p, s.ng, scale);
-          Hit h = traceRay(rs, ctx, org, dir, tfar);
-          if (h.hit) {
-            ++hits;
-            back += h.t < contact || target.isBackface(h, dir);
+        const uint32_t end = n + count;
+        while (n < end) {
+          const bool probe = n < probes;
+          const uint32_t m = std::min({16u, end - n, probe ? probes - n : 16u});
+          packet.clear();
+          for (uint32_t q = 0; q < m; ++q) {
+            const uint32_t i = n + q, j = sn == 1 ? 0 : i % sn;
+            packet.add(origins[j], aoRayDirection(frames[j], i, seed), tfar);
           }
+          if (probe) {
+            packet.intersect(rs, ctx);
+            for (uint32_t q = 0; q < m; ++q) {
+              const Hit h = packet.hit(q);
+              if (!h.hit) continue;
+              ++hits;
+              back += h.t < contact || target.isBackface(h, packet.dir(q));
+            }
+            probed += m;
+          } else {
+            packet.occluded(rs, ctx);
+            for (uint32_t q = 0; q < m; ++q) hits += packet.occluded(q);
+          }
+          n += m;
         }
       };
       if (!adaptive) {
@@ -95,7 +122,7 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
       r.visibility[texel] = 1.0f - float(double(hits) / double(n));
       r.stdError[texel] = float(aoStandardError(hits, n));
       r.rays[texel] = n;
-      r.inside[texel] = double(back) > opt.insideThreshold * double(n) ? 1 : 0;
+      r.inside[texel] = probed > 0 && double(back) > opt.insideThreshold * double(probed) ? 1 : 0;
     }
     tracker.add(range.size());
   });

@@ -29,14 +29,16 @@ struct AoBakeOptions {
   double insideThreshold = 0.5;  // texels whose rays hit back faces more often than this are "inside"
   float contactDistance = 0.0f;  // > 0: a hit nearer than this counts towards "inside" like a back face
                                  // (the reference's enclosed texels, DESIGN.md 5); 0 = back faces only
+  int insideProbes = 16;         // the first this many rays of a texel find their closest hit (which tells
+                                 // a back face); "inside" is decided on them, the rest are occlusion rays
 };
 
 struct AoBakeResult {
   std::vector<float> visibility;   // W*H: V = 1 - AO for covered texels, 1 elsewhere
   std::vector<float> stdError;     // W*H: estimated standard error (0 where not covered)
   std::vector<uint32_t> rays;      // W*H: rays cast per texel
-  std::vector<uint8_t> inside;     // W*H: 1 where most rays hit back faces (or, with contactDistance,
-                                   // hit back faces or nearer than it): inside geometry
+  std::vector<uint8_t> inside;     // W*H: 1 where most of the probe rays hit back faces (or, with
+                                   // contactDistance, hit back faces or nearer than it): inside geometry
   uint64_t raysCast = 0;
   double seconds = 0;
   double rmsError = 0, maxError = 0;  // over covered texels, of the estimated standard error
@@ -51,16 +53,31 @@ inline double aoStandardError(uint64_t hits, uint64_t n) {
   return std::sqrt(p * (1.0 - p) / double(n));
 }
 
-// Ray direction for sample i of a texel sample point (shared with the benchmark's raw loop so both
-// cast the same rays): cosine-weighted about n, reflected above the geometric plane if below it.
-inline glm::vec3 aoRayDirection(const TexelSample& s, uint32_t i, uint32_t seed) {
-  glm::vec3 t, b;
-  orthonormalBasis(s.n, t, b);
+// The frame a texel sample point's rays are built in: an orthonormal basis (t, b) about its shading
+// normal n, and its geometric normal ng.
+struct AoRayFrame {
+  glm::vec3 t, b, n, ng;
+};
+
+inline AoRayFrame aoRayFrame(const TexelSample& s) {
+  AoRayFrame f;
+  orthonormalBasis(s.n, f.t, f.b);
+  f.n = s.n, f.ng = s.ng;
+  return f;
+}
+
+// Ray direction for sample i of a texel sample point: cosine-weighted about n, reflected above the
+// geometric plane if below it.
+inline glm::vec3 aoRayDirection(const AoRayFrame& f, uint32_t i, uint32_t seed) {
   glm::vec3 l = cosineHemisphere(sobol2D(i, seed));
-  glm::vec3 d = t * l.x + b * l.y + s.n * l.z;
-  float dn = glm::dot(d, s.ng);
-  if (dn <= 0.0f) d -= (2.0f * dn) * s.ng;  // discard nothing: reflect into the upper half-space
+  glm::vec3 d = f.t * l.x + f.b * l.y + f.n * l.z;
+  float dn = glm::dot(d, f.ng);
+  if (dn <= 0.0f) d -= (2.0f * dn) * f.ng;  // discard nothing: reflect into the upper half-space
   return glm::normalize(d);
+}
+
+inline glm::vec3 aoRayDirection(const TexelSample& s, uint32_t i, uint32_t seed) {
+  return aoRayDirection(aoRayFrame(s), i, seed);
 }
 
 inline uint32_t aoTexelSeed(size_t texel, uint64_t userSeed) { return seedFor(texel, userSeed, 1); }

@@ -360,7 +360,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
     img.planes[0] = err;
     for (size_t i = 0; i < N; ++i) img.planes[1][i] = float(baked.rays[i]), img.planes[2][i] = float(baked.inside[i]);
     addCommonAttributes(img, eff, name, inputHash);
-    img.set("aobake:content", std::string("Y = estimated standard error of V; rays = rays cast; inside = 1 where most rays hit back faces"));
+    img.set("aobake:content", std::string("Y = estimated standard error of V; rays = rays cast; inside = 1 where most of the first 16 rays (probe rays) hit back faces"));
     writeExr(outDir / fs::u8path(name + ".error.exr"), img);
     outputs["error"] = name + ".error.exr";
   }

@@ -26,20 +26,37 @@ Box3 gridBounds(const Box3& block, float distance, float margin) {
 namespace {
 
 struct PointTrace {
-  uint32_t hits = 0, back = 0;
+  uint32_t hits = 0, back = 0, probed = 0;
   glm::dvec3 dirSum{0.0};
 };
 
-PointTrace tracePoint(const BlockScene& scene, RTCIntersectContext& ctx, const glm::vec3& p, uint32_t seed,
-                      int samples, float tfar) {
+// A grid point's rays, 16 at a time. The first `probes` find their closest hit (which tells a back face:
+// the point is inside the block's solid); the rest are occlusion rays.
+PointTrace tracePoint(const BlockScene& scene, RTCIntersectContext& ctx, RayPacket16& packet, const glm::vec3& p,
+                      uint32_t seed, int samples, float tfar, int probes) {
   PointTrace t;
-  for (int k = 0; k < samples; ++k) {
-    glm::vec3 dir = gridRayDirection(uint32_t(k), seed);
-    Hit h = traceRay(scene.handle(), ctx, p, dir, tfar);
-    if (!h.hit) continue;
-    ++t.hits;
-    t.back += scene.isBackface(h.prim, dir);
-    t.dirSum += glm::dvec3(dir);
+  const uint32_t total = uint32_t(samples), nProbes = uint32_t(std::max(0, probes));
+  for (uint32_t k = 0; k < total;) {
+    const bool probe = k < nProbes;
+    const uint32_t m = std::min({16u, total - k, probe ? nProbes - k : 16u});
+    packet.clear();
+    for (uint32_t q = 0; q < m; ++q) packet.add(p, gridRayDirection(k + q, seed), tfar);
+    if (probe) {
+      packet.intersect(scene.handle(), ctx);
+      for (uint32_t q = 0; q < m; ++q) {
+        const Hit h = packet.hit(q);
+        if (!h.hit) continue;
+        ++t.hits;
+        t.back += scene.isBackface(h.prim, packet.dir(q));
+        t.dirSum += glm::dvec3(packet.dir(q));
+      }
+      t.probed += m;
+    } else {
+      packet.occluded(scene.handle(), ctx);
+      for (uint32_t q = 0; q < m; ++q)
+        if (packet.occluded(q)) ++t.hits, t.dirSum += glm::dvec3(packet.dir(q));
+    }
+    k += m;
   }
   return t;
 }
@@ -53,6 +70,7 @@ double probeBorder(const BlockScene& scene, const GridBakeOptions& opt, float ma
   Box3 b = gridBounds(scene.bounds(), opt.distance, margin);
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
+  RayPacket16 packet;
   double am = 0;
   const int n = 5, samples = 256;
   uint32_t counter = 0;
@@ -65,7 +83,7 @@ double probeBorder(const BlockScene& scene, const GridBakeOptions& opt, float ma
           f[(axis + 1) % 3] = float(u) / (n - 1);
           f[(axis + 2) % 3] = float(v) / (n - 1);
           glm::vec3 p = b.lo + f * (b.hi - b.lo);
-          PointTrace t = tracePoint(scene, ctx, p, seedFor(counter++, opt.seed, 3), samples, opt.distance);
+          PointTrace t = tracePoint(scene, ctx, packet, p, seedFor(counter++, opt.seed, 3), samples, opt.distance, 0);
           am = std::max(am, double(t.hits) / samples);
         }
   return am;
@@ -97,17 +115,18 @@ GridBakeResult bakeGrid(const BlockScene& scene, const GridBakeOptions& opt, con
   tbb::parallel_for(tbb::blocked_range<size_t>(0, N, 16), [&](const tbb::blocked_range<size_t>& range) {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
+    RayPacket16 packet;
     for (size_t idx = range.begin(); idx != range.end(); ++idx) {
       int i = int(idx % size_t(g.res.x)), j = int((idx / size_t(g.res.x)) % size_t(g.res.y)),
           k = int(idx / (size_t(g.res.x) * size_t(g.res.y)));
       glm::vec3 p(g.position(i, j, k));
-      PointTrace t = tracePoint(scene, ctx, p, gridPointSeed(idx, opt.seed), samples, tfar);
+      PointTrace t = tracePoint(scene, ctx, packet, p, gridPointSeed(idx, opt.seed), samples, tfar, opt.insideProbes);
       float a = float(double(t.hits) / double(samples));
       r.rawA[idx] = a;
       g.A[idx] = a;
       double len = glm::length(t.dirSum);
       if (g.hasDirection && len > 0) g.d[idx] = r.rawD[idx] = glm::vec3(t.dirSum / len);
-      r.interior[idx] = (2 * t.back > uint32_t(samples) || t.hits == uint32_t(samples)) ? 1 : 0;
+      r.interior[idx] = ((t.probed > 0 && 2 * t.back > t.probed) || t.hits == uint32_t(samples)) ? 1 : 0;
     }
     tracker.add(range.size());
   });

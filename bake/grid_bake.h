@@ -4,7 +4,7 @@
 // nothing, so the border is 0); with D = infinity grown by `margin` times the box's largest extent.
 // Each grid point casts `samples` rays uniformly over the full sphere (Owen-scrambled Sobol, seeded per
 // point): A = hit fraction, d = normalized sum of the hit directions.
-// Interior points (most rays hit back faces, or every ray hits) are replaced by the mean of their
+// Interior points (most of their first 16 rays hit back faces, or every ray hits) are replaced by the mean of their
 // non-interior face neighbours, in waves until none is left, so trilinear filtering at the surface does
 // not over-darken; their direction is zero (no direction), so lookups next to a surface take d from
 // the open side. Border renormalization: Am = max A over the border points, A' = max((A-Am)/(1-Am), 0)
@@ -31,6 +31,8 @@ struct GridBakeOptions {
   bool direction = true;      // store the average occluded direction
   uint64_t seed = 0;
   double amLimit = 1e-3;      // fail when 1 - Am < amLimit
+  int insideProbes = 16;      // the first this many rays of a point find their closest hit: the point is
+                              // interior when more than half of them hit back faces (or all rays hit)
 };
 
 struct GridBakeResult {

@@ -53,9 +53,10 @@ void checkEmbree(const char* what) {
 BlockScene::BlockScene(const BlockMesh& mesh, bool ignoreBackfaces) {
   RTCDevice dev = embreeDevice();
   scene_ = rtcNewScene(dev);
-  // Robust traversal: no rays slip through shared edges (a closed box must stay closed).
-  rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
-  rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
+  // Embree's default scene flags and build quality, chosen by measurement (docs/benchmarks.md): robust
+  // traversal costs 12 % of the map bake's rays/s and only changes rays that pass exactly through an edge
+  // or a vertex (none of 6 M random rays from inside watertight meshes escaped without it; on the
+  // 204,800-triangle heightfield one ray in 16.8 M differs); a high-quality build traces no faster here.
   const size_t nt = mesh.triangles.size();
   normals_.resize(nt);
   doubleSided_.resize(nt);
@@ -81,6 +82,7 @@ BlockScene::BlockScene(const BlockMesh& mesh, bool ignoreBackfaces) {
   if (ignoreBackfaces) {
     rtcSetGeometryUserData(geom, this);
     rtcSetGeometryIntersectFilterFunction(geom, &backfaceFilter);
+    rtcSetGeometryOccludedFilterFunction(geom, &backfaceFilter);
   }
   rtcCommitGeometry(geom);
   rtcAttachGeometry(scene_, geom);

@@ -77,4 +77,55 @@ inline Hit traceRay(RTCScene scene, RTCIntersectContext& ctx, const glm::vec3& o
   return h;
 }
 
+// Up to 16 rays traced together (rtcOccluded16 / rtcIntersect16): the bakes' rays of one texel or grid
+// point share an origin, and Embree's 16-wide packet traversal (two 8-wide halves on AVX2) casts them
+// faster than one at a time. Lanes past count() are masked off.
+struct RayPacket16 {
+  alignas(64) RTCRayHit16 rh;
+  alignas(64) int valid[16];
+  unsigned count = 0;
+
+  void clear() { count = 0; }
+  bool full() const { return count == 16; }
+  void add(const glm::vec3& org, const glm::vec3& dir, float tfar) {
+    const unsigned q = count++;
+    rh.ray.org_x[q] = org.x, rh.ray.org_y[q] = org.y, rh.ray.org_z[q] = org.z;
+    rh.ray.dir_x[q] = dir.x, rh.ray.dir_y[q] = dir.y, rh.ray.dir_z[q] = dir.z;
+    rh.ray.tnear[q] = 0.0f;
+    rh.ray.tfar[q] = tfar;
+    rh.ray.time[q] = 0.0f;
+    rh.ray.mask[q] = 0xFFFFFFFFu;
+    rh.ray.id[q] = q;
+    rh.ray.flags[q] = 0;
+  }
+  void setValid() {
+    for (unsigned q = 0; q < 16; ++q) valid[q] = q < count ? -1 : 0;
+  }
+  // Occlusion only: afterwards occluded(q) says whether lane q hit anything before its tfar.
+  void occluded(RTCScene scene, RTCIntersectContext& ctx) {
+    setValid();
+    rtcOccluded16(valid, scene, &ctx, &rh.ray);
+  }
+  bool occluded(unsigned q) const { return rh.ray.tfar[q] < 0.0f; }  // Embree sets tfar to -inf on a hit
+  // Closest hits: afterwards hit(q) is lane q's.
+  void intersect(RTCScene scene, RTCIntersectContext& ctx) {
+    setValid();
+    for (unsigned q = 0; q < 16; ++q) {
+      rh.hit.geomID[q] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.primID[q] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0][q] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect16(valid, scene, &ctx, &rh);
+  }
+  Hit hit(unsigned q) const {
+    Hit h;
+    h.hit = rh.hit.geomID[q] != RTC_INVALID_GEOMETRY_ID;
+    h.prim = rh.hit.primID[q];
+    h.inst = rh.hit.instID[0][q];
+    h.t = rh.ray.tfar[q];
+    return h;
+  }
+  glm::vec3 dir(unsigned q) const { return {rh.ray.dir_x[q], rh.ray.dir_y[q], rh.ray.dir_z[q]}; }
+};
+
 }  // namespace aobake

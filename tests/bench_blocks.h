@@ -38,3 +38,32 @@ inline BlockMesh terrain(int n) {
 }
 
 }  // namespace aobake
+
+namespace aobake {
+
+// The heightfield of the plain-Embree comparison (issue 13): y = 0.15 sin(25u) cos(31v) + 0.05 sin(97u + 53v)
+// over the unit square (x = u, z = v), UV = (u, v), 2 x n^2 triangles (n = 320: 204,800).
+inline BlockMesh heightfield(int n) {
+  BlockMesh m;
+  PrimitiveSource s;
+  s.mesh = 0, s.primitive = 0;
+  m.sources.push_back(s);
+  auto height = [](double u, double v) { return 0.15 * std::sin(25.0 * u) * std::cos(31.0 * v) + 0.05 * std::sin(97.0 * u + 53.0 * v); };
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const double u = double(i) / n, v = double(j) / n, e = 1e-5;
+      m.positions.emplace_back(float(u), float(height(u, v)), float(v));
+      glm::dvec3 du(2 * e, height(u + e, v) - height(u - e, v), 0), dv(0, height(u, v + e) - height(u, v - e), 2 * e);
+      m.normals.push_back(glm::vec3(glm::normalize(glm::cross(dv, du))));
+      m.uvs.emplace_back(float(u), float(v));
+    }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+      m.triangles.emplace_back(a, c, d), m.triSource.push_back(0);
+      m.triangles.emplace_back(a, d, b), m.triSource.push_back(0);
+    }
+  return m;
+}
+
+}  // namespace aobake

@@ -1,6 +1,10 @@
-// Benchmark: grid ray throughput against a bare Embree loop casting the same rays (same grid points,
-// same directions, rtcIntersect1, TBB over points) in the same run.
-//   bench_grid_bake [--points 32] [--samples 1024] [--grid 230]
+// Benchmark: the grid bake against a plain Embree loop written here, in the same run.
+//   bench_grid_bake [--points 32] [--samples 256] [--n 320] [--distance 0.5] [--repeat 3] [--json]
+// The block is the heightfield of bench_blocks.h. The plain loop builds its own Embree scene (default
+// flags and build quality, no filter) and casts from every grid point the same full-sphere Sobol rays as
+// the baker (same count) with rtcOccluded1, TBB over points. The baker's time includes the interior fill
+// and the border renormalization. Best of --repeat alternating runs each; prints both rays/s and the ratio.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -19,47 +23,107 @@ using namespace aobake;
 static double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 int main(int argc, char** argv) {
-  int points = 32, samples = 1024, grid = 230;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--points")) points = std::atoi(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--samples")) samples = std::atoi(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--grid")) grid = std::atoi(argv[i + 1]);
+  int points = 32, samples = 256, n = 320, repeat = 3;
+  float D = 0.5f;
+  bool json = false;
+  for (int i = 1; i < argc; ++i) {
+    const bool more = i + 1 < argc;
+    if (!std::strcmp(argv[i], "--json")) json = true;
+    else if (more && !std::strcmp(argv[i], "--points")) points = std::atoi(argv[++i]);
+    else if (more && !std::strcmp(argv[i], "--samples")) samples = std::atoi(argv[++i]);
+    else if (more && !std::strcmp(argv[i], "--n")) n = std::atoi(argv[++i]);
+    else if (more && !std::strcmp(argv[i], "--distance")) D = float(std::atof(argv[++i]));
+    else if (more && !std::strcmp(argv[i], "--repeat")) repeat = std::max(1, std::atoi(argv[++i]));
+    else {
+      std::fprintf(stderr, "usage: bench_grid_bake [--points P] [--samples S] [--n N] [--distance D] [--repeat K] [--json]\n");
+      return 2;
+    }
   }
-  BlockMesh mesh = terrain(grid);
+  const BlockMesh mesh = heightfield(n);
   BlockScene scene(mesh, false);
+  RTCDevice dev = embreeDevice();
+  RTCScene plain = rtcNewScene(dev);
+  RTCGeometry geom = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
+  rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, mesh.positions.data(), 0,
+                             sizeof(glm::vec3), mesh.positions.size());
+  rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.triangles.data(), 0,
+                             3 * sizeof(uint32_t), mesh.triangles.size());
+  rtcCommitGeometry(geom);
+  rtcAttachGeometry(plain, geom);
+  rtcReleaseGeometry(geom);
+  rtcCommitScene(plain);
+
   GridBakeOptions o;
   o.points = points;
   o.samples = samples;
-  o.distance = 1.0f;
+  o.distance = D;
   AoGrid shape;
   shape.bounds = gridBounds(scene.bounds(), o.distance, o.margin);
   shape.res = gridResolution(shape.bounds.size(), points);
   const size_t N = shape.points();
-  std::printf("block: %zu triangles, grid %d x %d x %d = %zu points, %d rays per point, D = %g, %d threads\n",
-              mesh.triangles.size(), shape.res.x, shape.res.y, shape.res.z, N, samples, o.distance,
-              tbb::this_task_arena::max_concurrency());
-  double t0 = now();
-  tbb::enumerable_thread_specific<uint64_t> hitsTls(0);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, N, 16), [&](const tbb::blocked_range<size_t>& r) {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    uint64_t& hits = hitsTls.local();
-    for (size_t idx = r.begin(); idx != r.end(); ++idx) {
-      int i = int(idx % size_t(shape.res.x)), j = int((idx / size_t(shape.res.x)) % size_t(shape.res.y)),
-          k = int(idx / (size_t(shape.res.x) * size_t(shape.res.y)));
-      glm::vec3 p(shape.position(i, j, k));
-      uint32_t seed = gridPointSeed(idx, 0);
-      for (int s = 0; s < samples; ++s) hits += traceRay(scene.handle(), ctx, p, gridRayDirection(uint32_t(s), seed), o.distance).hit;
-    }
-  });
-  double rawSeconds = now() - t0;
-  t0 = now();
-  GridBakeResult g = bakeGrid(scene, o);
-  double bakeSeconds = now() - t0;
-  double rays = double(N) * samples;
-  std::printf("raw Embree loop: %.0f rays in %.2f s: %.3g rays/s\n", rays, rawSeconds, rays / rawSeconds);
-  std::printf("aobake bakeGrid: %.0f rays in %.2f s: %.3g rays/s (interior filled %zu, Am %.4f)\n", double(g.rays),
-              bakeSeconds, double(g.rays) / bakeSeconds, g.interiorFilled, g.grid.Am);
-  std::printf("ratio grid/raw: %.3f\n", (double(g.rays) / bakeSeconds) / (rays / rawSeconds));
+
+  auto runPlain = [&]() {
+    tbb::enumerable_thread_specific<uint64_t> hitsTls(0);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, N, 16), [&](const tbb::blocked_range<size_t>& r) {
+      RTCIntersectContext ctx;
+      rtcInitIntersectContext(&ctx);
+      uint64_t& hits = hitsTls.local();
+      for (size_t idx = r.begin(); idx != r.end(); ++idx) {
+        const int i = int(idx % size_t(shape.res.x)), j = int((idx / size_t(shape.res.x)) % size_t(shape.res.y)),
+                  k = int(idx / (size_t(shape.res.x) * size_t(shape.res.y)));
+        const glm::vec3 p(shape.position(i, j, k));
+        const uint32_t seed = gridPointSeed(idx, 0);
+        for (int s = 0; s < samples; ++s) {
+          const glm::vec3 dir = gridRayDirection(uint32_t(s), seed);
+          RTCRay ray;
+          ray.org_x = p.x, ray.org_y = p.y, ray.org_z = p.z;
+          ray.dir_x = dir.x, ray.dir_y = dir.y, ray.dir_z = dir.z;
+          ray.tnear = 0.0f, ray.tfar = D, ray.time = 0.0f;
+          ray.mask = 0xFFFFFFFFu, ray.id = 0, ray.flags = 0;
+          rtcOccluded1(plain, &ctx, &ray);
+          hits += ray.tfar < 0.0f;
+        }
+      }
+    });
+    uint64_t h = 0;
+    for (uint64_t v : hitsTls) h += v;
+    return h;
+  };
+
+  double plainBest = 1e300, bakeBest = 1e300;
+  uint64_t plainHits = 0, bakeHits = 0, bakeRays = 0;
+  size_t filled = 0;
+  for (int r = 0; r < repeat; ++r) {
+    double t0 = now();
+    plainHits = runPlain();
+    plainBest = std::min(plainBest, now() - t0);
+    t0 = now();
+    GridBakeResult g = bakeGrid(scene, o);
+    bakeBest = std::min(bakeBest, now() - t0);
+    bakeRays = g.rays, filled = g.interiorFilled;
+    bakeHits = 0;
+    for (float a : g.rawA) bakeHits += uint64_t(std::lround(double(a) * samples));
+  }
+  rtcReleaseScene(plain);
+  const double rays = double(N) * samples;
+  const double plainRate = rays / plainBest, bakeRate = double(bakeRays) / bakeBest;
+  const int threads = tbb::this_task_arena::max_concurrency();
+  if (json) {
+    std::printf("{\"bench\": \"grid\", \"triangles\": %zu, \"res\": [%d, %d, %d], \"points\": %zu, \"samples\": %d, "
+                "\"distance\": %g, \"threads\": %d, \"repeat\": %d, \"plain\": {\"rays\": %.0f, \"seconds\": %.4f, "
+                "\"raysPerSecond\": %.6g, \"hits\": %llu}, \"baker\": {\"rays\": %llu, \"seconds\": %.4f, "
+                "\"raysPerSecond\": %.6g, \"hits\": %llu, \"interiorFilled\": %zu}, \"ratio\": %.4f}\n",
+                mesh.triangles.size(), shape.res.x, shape.res.y, shape.res.z, N, samples, double(D), threads, repeat,
+                rays, plainBest, plainRate, (unsigned long long)plainHits, (unsigned long long)bakeRays, bakeBest,
+                bakeRate, (unsigned long long)bakeHits, filled, bakeRate / plainRate);
+    return 0;
+  }
+  std::printf("block: %zu triangles, grid %d x %d x %d = %zu points, %d rays per point, D = %g, %d threads, best of %d\n",
+              mesh.triangles.size(), shape.res.x, shape.res.y, shape.res.z, N, samples, double(D), threads, repeat);
+  std::printf("plain Embree loop: %.0f rays in %.3f s: %.3g rays/s (hits %llu)\n", rays, plainBest, plainRate,
+              (unsigned long long)plainHits);
+  std::printf("aobake bakeGrid:   %.0f rays in %.3f s: %.3g rays/s (hits %llu, interior filled %zu)\n", double(bakeRays),
+              bakeBest, bakeRate, (unsigned long long)bakeHits, filled);
+  std::printf("ratio grid/plain: %.3f\n", bakeRate / plainRate);
   return 0;
 }

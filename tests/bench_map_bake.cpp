@@ -1,8 +1,13 @@
-// Benchmark: the map bake's ray throughput against a bare Embree loop casting the same rays (same
-// texel points, same directions, rtcIntersect1, TBB over texels) in the same run.
-//   bench_map_bake [--resolution 1024] [--samples 256] [--grid 230]
-// The block is a bumpy heightfield terrain tile of 2 x grid^2 triangles (grid 230: 105800) with a
-// planar, non-overlapping UV layout. Prints both rays/s figures and the ratio baker/raw.
+// Benchmark: the map bake against a plain Embree AO loop written here, in the same run.
+//   bench_map_bake [--resolution 512] [--samples 64] [--n 320] [--distance 0.5] [--repeat 3] [--json]
+// The block is the heightfield of bench_blocks.h (2 x n^2 triangles; n = 320: 204,800) with UV = (u, v).
+// The plain loop builds its own Embree scene (default scene flags and build quality, no filter) and casts,
+// for every covered texel, the same rays as the baker (same origins: the texel's sample points pushed off
+// the surface by ray_origin.h; same cosine-weighted Sobol directions; same count) with rtcOccluded1,
+// TBB over texels. It shares no code with the baker's loop: it is the limit the baker is measured against.
+// Each side runs --repeat times, alternating; the best time of each is reported (the VM's noise is
+// one-sided). Prints both rays/s figures, their hits and the ratio baker/plain.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -25,65 +30,117 @@ namespace {
 
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
+// A plain Embree scene of the mesh: default flags, default build quality.
+RTCScene plainScene(const BlockMesh& mesh) {
+  RTCDevice dev = embreeDevice();
+  RTCScene scene = rtcNewScene(dev);
+  RTCGeometry geom = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
+  rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, mesh.positions.data(), 0,
+                             sizeof(glm::vec3), mesh.positions.size());
+  rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.triangles.data(), 0,
+                             3 * sizeof(uint32_t), mesh.triangles.size());
+  rtcCommitGeometry(geom);
+  rtcAttachGeometry(scene, geom);
+  rtcReleaseGeometry(geom);
+  rtcCommitScene(scene);
+  return scene;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  int res = 1024, samples = 256, grid = 230;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--resolution")) res = std::atoi(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--samples")) samples = std::atoi(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--grid")) grid = std::atoi(argv[i + 1]);
+  int res = 512, samples = 64, n = 320, repeat = 3;
+  float D = 0.5f;
+  bool json = false;
+  for (int i = 1; i < argc; ++i) {
+    const bool more = i + 1 < argc;
+    if (!std::strcmp(argv[i], "--json")) json = true;
+    else if (more && !std::strcmp(argv[i], "--resolution")) res = std::atoi(argv[++i]);
+    else if (more && !std::strcmp(argv[i], "--samples")) samples = std::atoi(argv[++i]);
+    else if (more && !std::strcmp(argv[i], "--n")) n = std::atoi(argv[++i]);
+    else if (more && !std::strcmp(argv[i], "--distance")) D = float(std::atof(argv[++i]));
+    else if (more && !std::strcmp(argv[i], "--repeat")) repeat = std::max(1, std::atoi(argv[++i]));
+    else {
+      std::fprintf(stderr, "usage: bench_map_bake [--resolution R] [--samples S] [--n N] [--distance D] [--repeat K] [--json]\n");
+      return 2;
+    }
   }
-  BlockMesh mesh = terrain(grid);
+  const BlockMesh mesh = heightfield(n);
   TexelRasterOptions ro;
   ro.width = ro.height = res;
-  TexelMap texels = rasterizeTexels(mesh, ro);
+  const TexelMap texels = rasterizeTexels(mesh, ro);
   BlockScene scene(mesh, false);
-  const float D = 1.0f;
-  std::printf("block: %zu triangles, map %d x %d, %zu covered texels, %d samples, D = %g, %d threads\n",
-              mesh.triangles.size(), res, res, texels.coveredTexels, samples, D, tbb::this_task_arena::max_concurrency());
-
-  // Raw: the same rays, nothing else.
+  const RTCScene plain = plainScene(mesh);
   std::vector<uint32_t> covered;
   for (size_t i = 0; i < texels.texels(); ++i)
     if (texels.covered[i]) covered.push_back(uint32_t(i));
   const float scale = scene.scale();
-  double t0 = now();
-  tbb::enumerable_thread_specific<uint64_t> hitsTls(0);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, covered.size(), 64), [&](const tbb::blocked_range<size_t>& r) {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    uint64_t& hits = hitsTls.local();
-    for (size_t k = r.begin(); k != r.end(); ++k) {
-      uint32_t t = covered[k];
-      uint32_t sb = texels.sampleBegin[t], sn = texels.sampleBegin[t + 1] - sb;
-      uint32_t seed = aoTexelSeed(t, 0);
-      for (int n = 0; n < samples; ++n) {
-        const TexelSample& s = texels.samples[sb + uint32_t(n) % sn];
-        glm::vec3 dir = aoRayDirection(s, uint32_t(n), seed);
-        hits += traceRay(scene.handle(), ctx, offsetRayOrigin(s.p, s.ng, scale), dir, D).hit;
+
+  auto runPlain = [&]() {
+    tbb::enumerable_thread_specific<uint64_t> hitsTls(0);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, covered.size(), 64), [&](const tbb::blocked_range<size_t>& r) {
+      RTCIntersectContext ctx;
+      rtcInitIntersectContext(&ctx);
+      uint64_t& hits = hitsTls.local();
+      for (size_t k = r.begin(); k != r.end(); ++k) {
+        const uint32_t t = covered[k];
+        const uint32_t sb = texels.sampleBegin[t], sn = texels.sampleBegin[t + 1] - sb;
+        const uint32_t seed = aoTexelSeed(t, 0);
+        for (int s = 0; s < samples; ++s) {
+          const TexelSample& p = texels.samples[sb + uint32_t(s) % sn];
+          const glm::vec3 dir = aoRayDirection(p, uint32_t(s), seed);
+          const glm::vec3 org = offsetRayOrigin(p.p, p.ng, scale);
+          RTCRay ray;
+          ray.org_x = org.x, ray.org_y = org.y, ray.org_z = org.z;
+          ray.dir_x = dir.x, ray.dir_y = dir.y, ray.dir_z = dir.z;
+          ray.tnear = 0.0f, ray.tfar = D, ray.time = 0.0f;
+          ray.mask = 0xFFFFFFFFu, ray.id = 0, ray.flags = 0;
+          rtcOccluded1(plain, &ctx, &ray);
+          hits += ray.tfar < 0.0f;
+        }
       }
-    }
-  });
-  double rawSeconds = now() - t0;
-  uint64_t rawHits = 0;
-  for (uint64_t h : hitsTls) rawHits += h;
-  const double rays = double(covered.size()) * samples;
+    });
+    uint64_t h = 0;
+    for (uint64_t v : hitsTls) h += v;
+    return h;
+  };
 
   AoBakeOptions o;
   o.samples = samples;
   o.distance = D;
-  t0 = now();
-  AoBakeResult r = bakeAo(scene, texels, o);
-  double bakeSeconds = now() - t0;
-  uint64_t bakeHits = 0;
-  for (uint32_t t : covered) bakeHits += uint64_t(std::lround((1.0 - r.visibility[t]) * samples));
-
-  double rawRate = rays / rawSeconds, bakeRate = double(r.raysCast) / bakeSeconds;
-  std::printf("raw Embree loop: %.0f rays in %.2f s: %.3g rays/s (hits %llu)\n", rays, rawSeconds, rawRate,
-              (unsigned long long)rawHits);
-  std::printf("aobake bakeAo:   %.0f rays in %.2f s: %.3g rays/s (hits %llu)\n", double(r.raysCast), bakeSeconds,
-              bakeRate, (unsigned long long)bakeHits);
-  std::printf("ratio baker/raw: %.3f\n", bakeRate / rawRate);
+  double plainBest = 1e300, bakeBest = 1e300;
+  uint64_t plainHits = 0, bakeHits = 0, bakeRays = 0;
+  for (int r = 0; r < repeat; ++r) {
+    double t0 = now();
+    plainHits = runPlain();
+    plainBest = std::min(plainBest, now() - t0);
+    t0 = now();
+    AoBakeResult b = bakeAo(scene, texels, o);
+    bakeBest = std::min(bakeBest, now() - t0);
+    bakeRays = b.raysCast;
+    bakeHits = 0;
+    for (uint32_t t : covered) bakeHits += uint64_t(std::lround((1.0 - b.visibility[t]) * b.rays[t]));
+  }
+  rtcReleaseScene(plain);
+  const double rays = double(covered.size()) * samples;
+  const double plainRate = rays / plainBest, bakeRate = double(bakeRays) / bakeBest;
+  const int threads = tbb::this_task_arena::max_concurrency();
+  if (json) {
+    std::printf("{\"bench\": \"map\", \"triangles\": %zu, \"resolution\": %d, \"coveredTexels\": %zu, \"samples\": %d, "
+                "\"distance\": %g, \"threads\": %d, \"repeat\": %d, \"plain\": {\"rays\": %.0f, \"seconds\": %.4f, "
+                "\"raysPerSecond\": %.6g, \"hits\": %llu}, \"baker\": {\"rays\": %llu, \"seconds\": %.4f, "
+                "\"raysPerSecond\": %.6g, \"hits\": %llu}, \"ratio\": %.4f}\n",
+                mesh.triangles.size(), res, covered.size(), samples, double(D), threads, repeat, rays, plainBest,
+                plainRate, (unsigned long long)plainHits, (unsigned long long)bakeRays, bakeBest, bakeRate,
+                (unsigned long long)bakeHits, bakeRate / plainRate);
+    return 0;
+  }
+  std::printf("block: %zu triangles, map %d x %d, %zu covered texels, %d samples, D = %g, %d threads, best of %d\n",
+              mesh.triangles.size(), res, res, covered.size(), samples, double(D), threads, repeat);
+  std::printf("plain Embree loop: %.0f rays in %.3f s: %.3g rays/s (hits %llu)\n", rays, plainBest, plainRate,
+              (unsigned long long)plainHits);
+  std::printf("aobake bakeAo:     %.0f rays in %.3f s: %.3g rays/s (hits %llu)\n", double(bakeRays), bakeBest, bakeRate,
+              (unsigned long long)bakeHits);
+  std::printf("ratio baker/plain: %.3f\n", bakeRate / plainRate);
   return 0;
 }
