@@ -23,6 +23,15 @@ AoBakeResult bakeAo(const BlockScene& scene, const TexelMap& texels, const AoBak
   return bakeAo(t, texels, opt, progress);
 }
 
+std::string aoEstimatorName(const AoBakeOptions& opt) {
+  const int K = std::clamp(opt.estimatorGroups, 1, int(kMaxEstimatorGroups));
+  if (K < 2) return "binomial standard error with the Agresti-Coull adjustment (one scrambled Sobol sequence)";
+  std::string s = "randomized QMC: the spread of the means of " + std::to_string(K) +
+                  " independently Owen-scrambled Sobol sequences per texel";
+  if (opt.targetError > 0) s += "; --target-error stops on its mean square over the 5 x 5 texels around";
+  return s;
+}
+
 namespace {
 
 // A texel sample carried into the target's space: positions by the transform (in double), normals by its
@@ -64,68 +73,151 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
   std::vector<uint8_t> capped(N, 0);
 
   const uint32_t probes = uint32_t(std::max(0, opt.insideProbes));
-  ProgressTracker tracker(progress, "rays", coveredList.size());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, coveredList.size(), 64), [&](const tbb::blocked_range<size_t>& range) {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    std::vector<AoRayFrame> frames;
-    std::vector<glm::vec3> origins;
-    RayPacket16 packet;
-    for (size_t k = range.begin(); k != range.end(); ++k) {
-      const uint32_t texel = coveredList[k];
-      const uint32_t sb = texels.sampleBegin[texel], sn = texels.sampleBegin[texel + 1] - sb;
-      const uint32_t seed = aoTexelSeed(texel, opt.seed);
-      // Per sample point, once per texel: its frame and ray origin in the target's space.
-      frames.resize(sn), origins.resize(sn);
-      for (uint32_t j = 0; j < sn; ++j) {
-        const TexelSample& s0 = texels.samples[sb + j];
-        const TexelSample s = target.identity ? s0 : toTarget(s0, target.toScene, normalMatrix);
-        frames[j] = aoRayFrame(s);
-        origins[j] = offsetRayOrigin(s.p, s.ng, scale);
-      }
-      uint32_t n = 0, hits = 0, back = 0, probed = 0;
-      // Rays [n, n + count) in packets of up to 16. The first `probes` rays find their closest hit, which
-      // tells a back face (or a hit nearer than the contact distance); the rest are occlusion rays.
-      auto cast = [&](uint32_t count) {
-        const uint32_t end = n + count;
-        while (n < end) {
-          const bool probe = n < probes;
-          const uint32_t m = std::min({16u, end - n, probe ? probes - n : 16u});
-          packet.clear();
-          for (uint32_t q = 0; q < m; ++q) {
-            const uint32_t i = n + q, j = sn == 1 ? 0 : i % sn;
-            packet.add(origins[j], aoRayDirection(frames[j], i, seed), tfar);
-          }
-          if (probe) {
-            packet.intersect(rs, ctx);
-            for (uint32_t q = 0; q < m; ++q) {
-              const Hit h = packet.hit(q);
-              if (!h.hit) continue;
-              ++hits;
-              back += h.t < contact || target.isBackface(h, packet.dir(q));
-            }
-            probed += m;
-          } else {
-            packet.occluded(rs, ctx);
-            for (uint32_t q = 0; q < m; ++q) hits += packet.occluded(q);
-          }
-          n += m;
-        }
+  const uint32_t K = uint32_t(std::clamp(opt.estimatorGroups, 1, int(kMaxEstimatorGroups)));
+  // Per covered texel (by its place in coveredList), kept across the adaptive passes.
+  const size_t C = coveredList.size();
+  ProgressTracker tracker(progress, "rays", C);
+  std::vector<uint32_t> rays(C, 0), hits(C, 0), back(C, 0), probed(C, 0), groupHits(C * K, 0);
+  auto estimate = [&](size_t k) {
+    return K >= 2 ? aoGroupError(&groupHits[k * K], K, rays[k]) : aoStandardError(hits[k], rays[k]);
+  };
+
+  // Casts `count[w]` more rays for each texel of `work` (indices into coveredList), continuing its
+  // sequence. Rays go to Embree as streams (rtcOccluded1M / rtcIntersect1M) of a few texels at a time,
+  // which Embree regroups into packets: faster than single rays or hand-made packets of 16 (measured,
+  // docs/benchmarks.md). A texel's first `probes` rays find their closest hit, which tells a back face (or a
+  // hit nearer than the contact distance) for the inside flag; the rest are occlusion rays.
+  struct RayRef {
+    uint32_t w, i;  // work item, ray index in its texel's sequence
+  };
+  const size_t streamTexels = 16;  // texels per stream (measured: 1 -> 0.99, 4 -> 1.03, 16 -> 1.05 of the plain loop)
+  auto castPass = [&](const std::vector<uint32_t>& work, const std::vector<uint32_t>& count, bool report) {
+    // Streams of fixed texels (work items [16 g, 16 g + 16)), whatever the threads: Embree traces a ray in
+    // a packet or alone depending on its stream, so a stream's content must not depend on the split.
+    const size_t streams = (work.size() + streamTexels - 1) / streamTexels;
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, streams, 4), [&](const tbb::blocked_range<size_t>& range) {
+      RTCIntersectContext ctx;
+      rtcInitIntersectContext(&ctx);
+      std::vector<AoRayFrame> frames;
+      std::vector<glm::vec3> origins;
+      std::vector<RTCRayHit> probeRays;
+      std::vector<RTCRay> occlusionRays;
+      std::vector<RayRef> probeRefs, occlusionRefs;
+      auto setRay = [&](RTCRay& ray, const glm::vec3& org, const glm::vec3& dir) {
+        ray.org_x = org.x, ray.org_y = org.y, ray.org_z = org.z;
+        ray.dir_x = dir.x, ray.dir_y = dir.y, ray.dir_z = dir.z;
+        ray.tnear = 0.0f, ray.tfar = tfar, ray.time = 0.0f;
+        ray.mask = 0xFFFFFFFFu, ray.id = 0, ray.flags = 0;
       };
-      if (!adaptive) {
-        cast(fixedN);
-      } else {
-        cast(batch);
-        while (n < cap && aoStandardError(hits, n) > opt.targetError) cast(std::min(batch, cap - n));
-        if (aoStandardError(hits, n) > opt.targetError) capped[texel] = 1;
+      for (size_t g = range.begin(); g != range.end(); ++g) {
+        const size_t w0 = g * streamTexels, w1 = std::min(work.size(), w0 + streamTexels);
+        frames.clear(), origins.clear();
+        probeRays.clear(), occlusionRays.clear(), probeRefs.clear(), occlusionRefs.clear();
+        for (size_t w = w0; w < w1; ++w) {
+          const uint32_t k = work[w], texel = coveredList[k];
+          const uint32_t sb = texels.sampleBegin[texel], sn = texels.sampleBegin[texel + 1] - sb;
+          const uint32_t seed = aoTexelSeed(texel, opt.seed);
+          // Per sample point, once per texel: its frame and ray origin in the target's space.
+          const uint32_t f0 = uint32_t(frames.size());
+          for (uint32_t j = 0; j < sn; ++j) {
+            const TexelSample& s0 = texels.samples[sb + j];
+            const TexelSample sp = target.identity ? s0 : toTarget(s0, target.toScene, normalMatrix);
+            frames.push_back(aoRayFrame(sp));
+            origins.push_back(offsetRayOrigin(sp.p, sp.ng, scale));
+          }
+          const uint32_t n = rays[k], end = n + count[w];
+          for (uint32_t i = n; i < end; ++i) {
+            const uint32_t j = f0 + (sn == 1 ? 0 : i % sn);
+            const glm::vec3 dir = aoSampleDirection(frames[j], i, seed, K);
+            if (i < probes) {
+              probeRays.emplace_back();
+              RTCRayHit& rh = probeRays.back();
+              setRay(rh.ray, origins[j], dir);
+              rh.hit.geomID = rh.hit.primID = rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+              probeRefs.push_back({uint32_t(w), i});
+            } else {
+              occlusionRays.emplace_back();
+              setRay(occlusionRays.back(), origins[j], dir);
+              occlusionRefs.push_back({uint32_t(w), i});
+            }
+          }
+        }
+        if (!probeRays.empty()) rtcIntersect1M(rs, &ctx, probeRays.data(), unsigned(probeRays.size()), sizeof(RTCRayHit));
+        if (!occlusionRays.empty())
+          rtcOccluded1M(rs, &ctx, occlusionRays.data(), unsigned(occlusionRays.size()), sizeof(RTCRay));
+        for (size_t r2 = 0; r2 < probeRays.size(); ++r2) {
+          const RTCRayHit& rh = probeRays[r2];
+          const uint32_t k = work[probeRefs[r2].w];
+          ++probed[k];
+          if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+          Hit hit;
+          hit.hit = true, hit.prim = rh.hit.primID, hit.inst = rh.hit.instID[0], hit.t = rh.ray.tfar;
+          ++hits[k], ++groupHits[size_t(k) * K + probeRefs[r2].i % K];
+          back[k] += hit.t < contact || target.isBackface(hit, glm::vec3(rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z));
+        }
+        for (size_t r2 = 0; r2 < occlusionRays.size(); ++r2) {
+          if (!(occlusionRays[r2].tfar < 0.0f)) continue;  // Embree sets tfar to -inf on a hit
+          const uint32_t k = work[occlusionRefs[r2].w];
+          ++hits[k], ++groupHits[size_t(k) * K + occlusionRefs[r2].i % K];
+        }
+        for (size_t w = w0; w < w1; ++w) rays[work[w]] += count[w];
       }
-      r.visibility[texel] = 1.0f - float(double(hits) / double(n));
-      r.stdError[texel] = float(aoStandardError(hits, n));
-      r.rays[texel] = n;
-      r.inside[texel] = probed > 0 && double(back) > opt.insideThreshold * double(probed) ? 1 : 0;
+      if (report) tracker.add(std::min(work.size(), range.end() * streamTexels) - range.begin() * streamTexels);
+    });
+  };
+
+  std::vector<uint32_t> work(C), count(C);
+  for (size_t k = 0; k < C; ++k) work[k] = uint32_t(k);
+  if (!adaptive) {
+    count.assign(C, fixedN);
+    castPass(work, count, true);
+  } else {
+    // Adaptive: every texel casts a first batch; then, in passes, the texels whose pooled estimate (from
+    // the covered texels of the 5 x 5 window around them: a texel's own estimate from K groups is too
+    // noisy to stop on, it stops early when it happens to come out low) is above the target cast more, about as many as the N^-3/4 convergence of scrambled Sobol
+    // sampling predicts they need (at least a batch, at most doubling their count), up to the cap.
+    count.assign(C, batch);
+    castPass(work, count, true);
+    const int W = texels.width, H = texels.height, R = 2;
+    std::vector<int32_t> slot(N, -1);
+    for (size_t k = 0; k < C; ++k) slot[coveredList[k]] = int32_t(k);
+    std::vector<double> est2(C), pooled(C);
+    for (;;) {
+      // Pooled: the error constant c = e^2 n^(3/2) of each texel (e its own estimate after n rays)
+      // averaged over the window, over the texel's own n^(3/2); so more rays at a texel always lower its
+      // pooled estimate, whatever its neighbours' counts.
+      for (size_t k = 0; k < C; ++k) est2[k] = estimate(k) * estimate(k) * std::pow(double(rays[k]), 1.5);
+      tbb::parallel_for(size_t(0), C, [&](size_t k) {
+        const int x = int(coveredList[k] % uint32_t(W)), y = int(coveredList[k] / uint32_t(W));
+        double sum = 0;
+        int m = 0;
+        for (int yy = std::max(0, y - R); yy <= std::min(H - 1, y + R); ++yy)
+          for (int xx = std::max(0, x - R); xx <= std::min(W - 1, x + R); ++xx) {
+            const int32_t s2 = slot[size_t(yy) * W + xx];
+            if (s2 >= 0) sum += est2[size_t(s2)], ++m;
+          }
+        pooled[k] = std::sqrt(sum / m / std::pow(double(rays[k]), 1.5));
+      });
+      work.clear(), count.clear();
+      const double E = opt.targetError;
+      for (size_t k = 0; k < C; ++k) {
+        if (rays[k] >= cap || pooled[k] <= E) continue;
+        const double want = double(rays[k]) * (std::pow(pooled[k] / E, 4.0 / 3.0) - 1.0);
+        uint32_t more = uint32_t(std::clamp(std::ceil(want / 16.0) * 16.0, double(batch), double(rays[k])));
+        work.push_back(uint32_t(k)), count.push_back(std::min(more, cap - rays[k]));
+      }
+      if (work.empty()) break;
+      castPass(work, count, false);
     }
-    tracker.add(range.size());
-  });
+    for (size_t k = 0; k < C; ++k) capped[coveredList[k]] = pooled[k] > opt.targetError;
+  }
+  for (size_t k = 0; k < C; ++k) {
+    const uint32_t texel = coveredList[k];
+    r.visibility[texel] = 1.0f - float(double(hits[k]) / double(rays[k]));
+    r.stdError[texel] = float(estimate(k));
+    r.rays[texel] = rays[k];
+    r.inside[texel] = probed[k] > 0 && double(back[k]) > opt.insideThreshold * double(probed[k]) ? 1 : 0;
+  }
   checkEmbree("tracing the block's rays");
 
   double sum2 = 0;

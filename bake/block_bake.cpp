@@ -76,6 +76,8 @@ json bakeParameters(const BakeOptions& o) {
     p["samples"] = o.samples;
   }
   p["distance"] = distanceToJson(o.distance);
+  // The rays' sequences: a bake from another sampler is not up to date.
+  p["sampler"] = "sobol-owen-rqmc" + std::to_string(AoBakeOptions{}.estimatorGroups);
   // Recorded only when used, so that reports of bakes without them keep their up-to-date key.
   if (o.allowExternal) p["allowExternal"] = true;
   if (!o.ignoreExtensions.empty()) {
@@ -174,6 +176,14 @@ bool upToDate(const fs::path& jsonPath, const fs::path& outDir, const std::strin
 BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, const BakeOptions& o,
                               const ProgressFn& progress, const LogFn& log) {
   auto t0 = std::chrono::steady_clock::now();
+  // Seconds per phase, for the report: each lap() closes the phase that ran since the previous one.
+  json phases = json::object();
+  auto lastLap = t0;
+  auto lap = [&](const char* phase) {
+    const auto now = std::chrono::steady_clock::now();
+    phases[phase] = phases.value(phase, 0.0) + std::chrono::duration<double>(now - lastLap).count();
+    lastLap = now;
+  };
   validate(o);
   BlockBakeResult res;
   res.name = blockName(input);
@@ -192,6 +202,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
   GltfLoadResult loaded = loadGltf(input, lo);
   const std::string sourceHash = hashFiles(loaded.files);
   const json params = bakeParameters(o);
+  lap("load");
   const fs::path jsonPath = outDir / fs::u8path(name + ".bake.json");
 
   if (!o.force && upToDate(jsonPath, outDir, sourceHash, params)) {
@@ -223,6 +234,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
     ul.allowExternal = true;  // the copy sits in the output folder; its source was checked above
     ul.ignoreExtensions = o.ignoreExtensions;
     loaded = loadGltf(bakeInput, ul);
+    lap("unwrap");
   }
   const BlockMesh& mesh = loaded.mesh;
   const std::string inputHash = o.unwrap ? hashFiles(loaded.files) : sourceHash;
@@ -269,8 +281,11 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
              " (they occlude but get no texels)",
          warnings);
 
+  lap("raster");
+
   // Rays.
   BlockScene scene(mesh, o.ignoreBackfaces);
+  lap("bvh");
   AoBakeOptions ao;
   ao.samples = o.samples;
   ao.targetError = o.targetError;
@@ -278,6 +293,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
   ao.distance = o.distance;
   ao.seed = o.seed;
   AoBakeResult baked = bakeAo(scene, texels, ao, progress);
+  lap("trace");
   if (baked.insideTexels)
     warn(pathString(input) + ": " + std::to_string(baked.insideTexels) +
              " texels are inside geometry (most of their rays hit back faces)", warnings);
@@ -300,6 +316,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
     } catch (const InputError& e) {
       throw InputError(pathString(input) + ": " + e.what());
     }
+    lap("grid");
   }
 
   // Gutter, applied to every map so assembled maps inherit it.
@@ -312,6 +329,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
   applyGutter(Nm, src);
   std::vector<float> err = baked.stdError;
   applyGutter(err, src);
+  lap("gutter");
 
   // Outputs.
   std::error_code ec;
@@ -360,6 +378,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
     img.planes[0] = err;
     for (size_t i = 0; i < N; ++i) img.planes[1][i] = float(baked.rays[i]), img.planes[2][i] = float(baked.inside[i]);
     addCommonAttributes(img, eff, name, inputHash);
+    img.set("aobake:estimator", aoEstimatorName(ao));
     img.set("aobake:content", std::string("Y = estimated standard error of V; rays = rays cast; inside = 1 where most of the first 16 rays (probe rays) hit back faces"));
     writeExr(outDir / fs::u8path(name + ".error.exr"), img);
     outputs["error"] = name + ".error.exr";
@@ -412,6 +431,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
                {"seconds", baked.seconds},
                {"raysPerSecond", baked.seconds > 0 ? double(baked.raysCast) / baked.seconds : 0.0},
                {"rmsError", baked.rmsError},
+               {"estimator", aoEstimatorName(ao)},
                {"maxError", baked.maxError},
                {"cappedTexels", baked.cappedTexels},
                {"insideTexels", baked.insideTexels},
@@ -430,6 +450,8 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
                    {"interiorFilled", grid.interiorFilled}};
   }
   rep["warnings"] = warnings;
+  lap("write");  // the maps; the report itself is not timed
+  rep["phases"] = phases;
   rep["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   writeTextAtomically(jsonPath, rep.dump(2) + "\n");
   res.report = std::move(rep);

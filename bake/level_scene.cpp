@@ -8,7 +8,7 @@ LevelScene::LevelScene(const std::vector<const BlockScene*>& blocks, const std::
                        const std::vector<glm::dmat4>& transforms) {
   RTCDevice dev = embreeDevice();
   scene_ = rtcNewScene(dev);
-  // Default flags, as the block scenes (ray_scene.cpp).
+  rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);  // as the block scenes (ray_scene.cpp)
   instanceScene_.resize(transforms.size());
   toBlock_.resize(transforms.size());
   for (size_t i = 0; i < transforms.size(); ++i) {

@@ -53,10 +53,12 @@ void checkEmbree(const char* what) {
 BlockScene::BlockScene(const BlockMesh& mesh, bool ignoreBackfaces) {
   RTCDevice dev = embreeDevice();
   scene_ = rtcNewScene(dev);
-  // Embree's default scene flags and build quality, chosen by measurement (docs/benchmarks.md): robust
-  // traversal costs 12 % of the map bake's rays/s and only changes rays that pass exactly through an edge
-  // or a vertex (none of 6 M random rays from inside watertight meshes escaped without it; on the
-  // 204,800-triangle heightfield one ray in 16.8 M differs); a high-quality build traces no faster here.
+  // Robust traversal: without it rays slip through where two faces meet at a concave corner (a texel in
+  // the corner of a closed box saw 1 of its 256 rays escape, MapBake.FloorOfAClosedBoxIsFullyOccluded;
+  // against watertight meshes, 0.15-5 % of rays aimed exactly at edges escaped, none of 6 M random ones). It costs about 12 % of the rays/s,
+  // which the bakes' ray streams more than win back (docs/benchmarks.md). Embree's default build quality:
+  // the high-quality build traced no faster here.
+  rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
   const size_t nt = mesh.triangles.size();
   normals_.resize(nt);
   doubleSided_.resize(nt);

@@ -3,7 +3,7 @@
 // The block is the heightfield of bench_blocks.h (2 x n^2 triangles; n = 320: 204,800) with UV = (u, v).
 // The plain loop builds its own Embree scene (default scene flags and build quality, no filter) and casts,
 // for every covered texel, the same rays as the baker (same origins: the texel's sample points pushed off
-// the surface by ray_origin.h; same cosine-weighted Sobol directions; same count) with rtcOccluded1,
+// the surface by ray_origin.h; same cosine-weighted Sobol directions of its scramblings; same count) with rtcOccluded1,
 // TBB over texels. It shares no code with the baker's loop: it is the limit the baker is measured against.
 // Each side runs --repeat times, alternating; the best time of each is reported (the VM's noise is
 // one-sided). Prints both rays/s figures, their hits and the ratio baker/plain.
@@ -75,6 +75,7 @@ int main(int argc, char** argv) {
   for (size_t i = 0; i < texels.texels(); ++i)
     if (texels.covered[i]) covered.push_back(uint32_t(i));
   const float scale = scene.scale();
+  const uint32_t groups = uint32_t(AoBakeOptions{}.estimatorGroups);  // the baker's scramblings per texel
 
   auto runPlain = [&]() {
     tbb::enumerable_thread_specific<uint64_t> hitsTls(0);
@@ -88,7 +89,7 @@ int main(int argc, char** argv) {
         const uint32_t seed = aoTexelSeed(t, 0);
         for (int s = 0; s < samples; ++s) {
           const TexelSample& p = texels.samples[sb + uint32_t(s) % sn];
-          const glm::vec3 dir = aoRayDirection(p, uint32_t(s), seed);
+          const glm::vec3 dir = aoSampleDirection(aoRayFrame(p), uint32_t(s), seed, groups);
           const glm::vec3 org = offsetRayOrigin(p.p, p.ng, scale);
           RTCRay ray;
           ray.org_x = org.x, ray.org_y = org.y, ray.org_z = org.z;

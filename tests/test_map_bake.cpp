@@ -128,29 +128,70 @@ TEST(MapBake, PlaneInsideAClosedOutwardBoxIsFlaggedInside) {
   EXPECT_GT(b.ao.insideTexels, 0u);
 }
 
-TEST(MapBake, TargetErrorIsMetAndMatchesAHighSampleBake) {
-  const float h = 1.0f;
+// RMS of the estimate and of the error against a 16384-sample bake with another seed (whose own error,
+// about 3e-4, is left in the measured figure).
+struct EstimateCheck {
+  double estimated = 0, measured = 0;
+  uint64_t rays = 0;
+};
+
+EstimateCheck checkEstimate(const BlockMesh& m, int res, int samples, double target) {
+  Baked b = bake(m, res, samples, 2.0f, target);
+  Baked ref = bake(m, res, 16384, 2.0f, 0, 1, /*seed=*/99);
+  double e2 = 0, s2 = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < b.texels.texels(); ++i) {
+    if (!b.texels.covered[i]) continue;
+    const double d = b.ao.visibility[i] - ref.ao.visibility[i];
+    e2 += d * d, s2 += double(b.ao.stdError[i]) * b.ao.stdError[i], ++n;
+  }
+  EstimateCheck c;
+  c.measured = std::sqrt(e2 / double(n));
+  c.estimated = std::sqrt(s2 / double(n));
+  c.rays = b.ao.raysCast;
+  EXPECT_NEAR(c.estimated, b.ao.rmsError, 1e-6);
+  return c;
+}
+
+// A floor at the foot of a wall: the estimate's RMS follows the measured error (randomized QMC), at fixed
+// counts and with --target-error, within the issue's [0.8, 1.5] (measured: 0.97-1.02 fixed, 0.93-0.98
+// adaptive on this scene and on the evaluation's blocks).
+TEST(MapBake, EstimatedErrorMatchesTheMeasuredOne) {
   BlockMesh m;
   addQuad(m, {0, 0, -2}, {0, 0, 4}, {4, 0, 0}, {0, 0, 1, 0.5f});
-  addQuad(m, {0, 0, -2}, {0, h, 0}, {0, 0, 4}, {0, 0.5f, 1, 1});
-  const double target = 0.01;
-  Baked adaptive = bake(m, 32, 0, 2.0f, target);
-  Baked ref = bake(m, 32, 16384, 2.0f, 0, 1, /*seed=*/99);
-  double sum2 = 0;
-  size_t n = 0;
-  for (size_t i = 0; i < adaptive.texels.texels(); ++i) {
-    if (!adaptive.texels.covered[i]) continue;
-    EXPECT_TRUE(adaptive.ao.stdError[i] <= target || adaptive.ao.rays[i] >= 16384u);
-    double d = adaptive.ao.visibility[i] - ref.ao.visibility[i];
-    sum2 += d * d, ++n;
+  addQuad(m, {0, 0, -2}, {0, 1, 0}, {0, 0, 4}, {0, 0.5f, 1, 1});
+  for (int samples : {16, 256}) {
+    const EstimateCheck c = checkEstimate(m, 64, samples, 0);
+    std::printf("%d samples: estimated RMS %.5f, measured %.5f, ratio %.2f\n", samples, c.estimated, c.measured,
+                c.estimated / c.measured);
+    EXPECT_GE(c.estimated / c.measured, 0.8) << samples;
+    EXPECT_LE(c.estimated / c.measured, 1.5) << samples;
   }
-  double rms = std::sqrt(sum2 / double(n));
-  std::printf("target-error 0.01: measured RMS %.5f over %zu texels, %llu rays, capped %zu\n", rms, n,
-              (unsigned long long)adaptive.ao.raysCast, adaptive.ao.cappedTexels);
-  EXPECT_LE(rms, target);
-  EXPECT_EQ(adaptive.ao.cappedTexels, 0u);
-  // Adaptive sampling spends rays where they matter: fewer than a fixed count reaching the target everywhere.
-  EXPECT_LT(adaptive.ao.raysCast, n * 2500u);
+}
+
+TEST(MapBake, TargetErrorIsMetAndMatchesAHighSampleBake) {
+  BlockMesh m;
+  addQuad(m, {0, 0, -2}, {0, 0, 4}, {4, 0, 0}, {0, 0, 1, 0.5f});
+  addQuad(m, {0, 0, -2}, {0, 1, 0}, {0, 0, 4}, {0, 0.5f, 1, 1});
+  const double target = 0.01;
+  const EstimateCheck c = checkEstimate(m, 64, 0, target);
+  std::printf("target-error 0.01: estimated RMS %.5f, measured %.5f (ratio %.2f), %llu rays\n", c.estimated, c.measured,
+              c.estimated / c.measured, (unsigned long long)c.rays);
+  EXPECT_LE(c.measured, target);
+  EXPECT_GE(c.estimated / c.measured, 0.8);
+  EXPECT_LE(c.estimated / c.measured, 1.5);
+  // Adaptive sampling spends rays where they matter: the open texels far from the wall stop after the
+  // first batch, so the mean count stays well below what the texels at the wall's foot need.
+  Baked b = bake(m, 64, 0, 2.0f, target);
+  uint32_t lo = UINT32_MAX, hi = 0;
+  for (size_t i = 0; i < b.texels.texels(); ++i)
+    if (b.texels.covered[i]) {
+      lo = std::min(lo, b.ao.rays[i]), hi = std::max(hi, b.ao.rays[i]);
+    }
+  std::printf("rays per texel: %u to %u\n", lo, hi);
+  EXPECT_EQ(lo, 64u);
+  EXPECT_GE(hi, 4 * lo);
+  EXPECT_EQ(b.ao.cappedTexels, 0u);
 }
 
 TEST(MapBake, BitIdenticalForOneAndTwoThreads) {
