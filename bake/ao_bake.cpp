@@ -24,10 +24,8 @@ AoBakeResult bakeAo(const BlockScene& scene, const TexelMap& texels, const AoBak
 }
 
 std::string aoEstimatorName(const AoBakeOptions& opt) {
-  const int K = std::clamp(opt.estimatorGroups, 1, int(kMaxEstimatorGroups));
-  if (K < 2) return "binomial standard error with the Agresti-Coull adjustment (one scrambled Sobol sequence)";
-  std::string s = "randomized QMC: the spread of the means of " + std::to_string(K) +
-                  " independently Owen-scrambled Sobol sequences per texel";
+  std::string s = "half-split: |m1 - m2| / 2 / sqrt(2^1.5 - 1) of the means of the two halves of the texel's scrambled "
+                  "Sobol sequence";
   if (opt.targetError > 0) s += "; --target-error stops on its mean square over the 5 x 5 texels around";
   return s;
 }
@@ -73,14 +71,11 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
   std::vector<uint8_t> capped(N, 0);
 
   const uint32_t probes = uint32_t(std::max(0, opt.insideProbes));
-  const uint32_t K = uint32_t(std::clamp(opt.estimatorGroups, 1, int(kMaxEstimatorGroups)));
   // Per covered texel (by its place in coveredList), kept across the adaptive passes.
   const size_t C = coveredList.size();
   ProgressTracker tracker(progress, "rays", C);
-  std::vector<uint32_t> rays(C, 0), hits(C, 0), back(C, 0), probed(C, 0), groupHits(C * K, 0);
-  auto estimate = [&](size_t k) {
-    return K >= 2 ? aoGroupError(&groupHits[k * K], K, rays[k]) : aoStandardError(hits[k], rays[k]);
-  };
+  std::vector<uint32_t> rays(C, 0), hits(C, 0), firstHalf(C, 0), back(C, 0), probed(C, 0);
+  auto estimate = [&](size_t k) { return aoHalfSplitError(firstHalf[k], hits[k], rays[k]); };
 
   // Casts `count[w]` more rays for each texel of `work` (indices into coveredList), continuing its
   // sequence. Rays go to Embree as streams (rtcOccluded1M / rtcIntersect1M) of a few texels at a time,
@@ -88,7 +83,8 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
   // docs/benchmarks.md). A texel's first `probes` rays find their closest hit, which tells a back face (or a
   // hit nearer than the contact distance) for the inside flag; the rest are occlusion rays.
   struct RayRef {
-    uint32_t w, i;  // work item, ray index in its texel's sequence
+    uint32_t w;
+    bool firstHalf;  // among the first half of the texel's rays after this pass
   };
   const size_t streamTexels = 16;  // texels per stream (measured: 1 -> 0.99, 4 -> 1.03, 16 -> 1.05 of the plain loop)
   auto castPass = [&](const std::vector<uint32_t>& work, const std::vector<uint32_t>& count, bool report) {
@@ -125,20 +121,23 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
             frames.push_back(aoRayFrame(sp));
             origins.push_back(offsetRayOrigin(sp.p, sp.ng, scale));
           }
-          const uint32_t n = rays[k], end = n + count[w];
+          // A pass takes a texel from n rays to at least 2n (or from 0), so its rays before the pass are the
+          // first half's and the new ones below end/2 are too.
+          const uint32_t n = rays[k], end = n + count[w], half = end / 2;
+          firstHalf[k] = hits[k];
           for (uint32_t i = n; i < end; ++i) {
             const uint32_t j = f0 + (sn == 1 ? 0 : i % sn);
-            const glm::vec3 dir = aoSampleDirection(frames[j], i, seed, K);
+            const glm::vec3 dir = aoRayDirection(frames[j], i, seed);
             if (i < probes) {
               probeRays.emplace_back();
               RTCRayHit& rh = probeRays.back();
               setRay(rh.ray, origins[j], dir);
               rh.hit.geomID = rh.hit.primID = rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-              probeRefs.push_back({uint32_t(w), i});
+              probeRefs.push_back({uint32_t(w), i < half});
             } else {
               occlusionRays.emplace_back();
               setRay(occlusionRays.back(), origins[j], dir);
-              occlusionRefs.push_back({uint32_t(w), i});
+              occlusionRefs.push_back({uint32_t(w), i < half});
             }
           }
         }
@@ -152,13 +151,13 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
           if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
           Hit hit;
           hit.hit = true, hit.prim = rh.hit.primID, hit.inst = rh.hit.instID[0], hit.t = rh.ray.tfar;
-          ++hits[k], ++groupHits[size_t(k) * K + probeRefs[r2].i % K];
+          ++hits[k], firstHalf[k] += probeRefs[r2].firstHalf;
           back[k] += hit.t < contact || target.isBackface(hit, glm::vec3(rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z));
         }
         for (size_t r2 = 0; r2 < occlusionRays.size(); ++r2) {
           if (!(occlusionRays[r2].tfar < 0.0f)) continue;  // Embree sets tfar to -inf on a hit
           const uint32_t k = work[occlusionRefs[r2].w];
-          ++hits[k], ++groupHits[size_t(k) * K + occlusionRefs[r2].i % K];
+          ++hits[k], firstHalf[k] += occlusionRefs[r2].firstHalf;
         }
         for (size_t w = w0; w < w1; ++w) rays[work[w]] += count[w];
       }
@@ -172,10 +171,11 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
     count.assign(C, fixedN);
     castPass(work, count, true);
   } else {
-    // Adaptive: every texel casts a first batch; then, in passes, the texels whose pooled estimate (from
-    // the covered texels of the 5 x 5 window around them: a texel's own estimate from K groups is too
-    // noisy to stop on, it stops early when it happens to come out low) is above the target cast more, about as many as the N^-3/4 convergence of scrambled Sobol
-    // sampling predicts they need (at least a batch, at most doubling their count), up to the cap.
+    // Adaptive: every texel casts a first batch; then, in passes, the texels whose pooled estimate is
+    // above the target double their count (so the halves of their sequence stay nets), while that stays
+    // within the cap. Pooled: a texel's own estimate is a single difference, too noisy to stop on (it
+    // would stop early wherever it happens to come out low), so it is averaged over the covered texels of
+    // the 5 x 5 window around.
     count.assign(C, batch);
     castPass(work, count, true);
     const int W = texels.width, H = texels.height, R = 2;
@@ -201,10 +201,8 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
       work.clear(), count.clear();
       const double E = opt.targetError;
       for (size_t k = 0; k < C; ++k) {
-        if (rays[k] >= cap || pooled[k] <= E) continue;
-        const double want = double(rays[k]) * (std::pow(pooled[k] / E, 4.0 / 3.0) - 1.0);
-        uint32_t more = uint32_t(std::clamp(std::ceil(want / 16.0) * 16.0, double(batch), double(rays[k])));
-        work.push_back(uint32_t(k)), count.push_back(std::min(more, cap - rays[k]));
+        if (pooled[k] <= E || uint64_t(rays[k]) * 2 > cap) continue;
+        work.push_back(uint32_t(k)), count.push_back(rays[k]);
       }
       if (work.empty()) break;
       castPass(work, count, false);

@@ -1,14 +1,16 @@
 // The AO estimate of a block's texels (DESIGN.md 3.2): cosine-weighted low-discrepancy rays from each
 // texel's sample points, V = 1 - (fraction of rays that hit geometry within the ray distance D).
 //
-// Error: each texel's rays form K (default 4) groups, each its own independently Owen-scrambled Sobol
-// sequence (randomized QMC). The K group means are independent unbiased estimates of V, so the spread of
-// the means, sqrt(sum (m_g - m)^2 / (K (K - 1))), estimates the standard error of their mean, the texel's V,
-// and follows the sequence's real convergence (about N^-3/4 here) where the binomial bound sqrt(p(1-p)/N)
-// overstated it 3 to 13 times. Splitting the rays into K sequences costs some of QMC's gain (measured:
-// 1.2 x the rays of K = 2 for the same error, 1.4 x the error of one sequence at the same count).
-// With --target-error a texel's own estimate (3 degrees of freedom) is too noisy to stop on, so the stopping
-// rule uses its mean square over the 5 x 5 texels around it (docs/evaluation.md section 1).
+// Error: a texel's N rays are one Owen-scrambled Sobol sequence, whose two halves (rays [0, N/2) and
+// [N/2, N), each a (0, m-1, 2)-net when N = 2^m) give means m1 and m2. For an integrand whose scrambled-net
+// variance falls as N^-2a, E[((m1 - m2)/2)^2] = (2^2a - 1) Var(V); the visibility of a texel is an
+// indicator function with piecewise smooth boundaries, for which a = 3/4 (Owen 1997), so the estimate is
+// |m1 - m2| / 2 / sqrt(2^1.5 - 1). Measured: its RMS over a block is 0.9-1.05 of the measured RMS at 16
+// to 4096 samples (docs/evaluation.md section 1), where the binomial bound sqrt(p(1-p)/N) used before
+// overstated it 3 to 13 times; and the rays stay one sequence, so the bake keeps all of QMC's gain. A
+// texel's own estimate is a single difference (noisy: it is right in mean square over many texels), so
+// --target-error stops on its mean over the 5 x 5 texels around, and counts double in each pass (the
+// halves stay nets).
 #pragma once
 
 #include <cmath>
@@ -27,15 +29,14 @@ namespace aobake {
 struct AoBakeOptions {
   int samples = 256;           // rays per texel with a fixed count (ignored when targetError > 0)
   double targetError = 0.0;    // > 0: sample in batches until the estimated standard error <= this
-  int maxSamples = 16384;      // cap per texel for targetError; texels reaching it are counted
-  int batch = 64;              // rays per batch for targetError (also the minimum count)
+  int maxSamples = 16384;      // cap per texel for targetError (counts are batch x 2^k up to it); texels
+                               // reaching it above the target are counted
+  int batch = 64;              // the first batch for targetError (then each pass doubles a texel's count)
   float distance = 1.0f;       // ray distance D in metres; INFINITY = unbounded
   uint64_t seed = 0;           // user seed; per-texel seeds are hashed from (texel, seed)
   double insideThreshold = 0.5;  // texels whose rays hit back faces more often than this are "inside"
   float contactDistance = 0.0f;  // > 0: a hit nearer than this counts towards "inside" like a back face
                                  // (the reference's enclosed texels, DESIGN.md 5); 0 = back faces only
-  int estimatorGroups = 4;       // K independent scramblings per texel (2..16) whose spread is the error
-                                 // estimate; 1 = one sequence and the binomial bound
   int insideProbes = 16;         // the first this many rays of a texel find their closest hit (which tells
                                  // a back face); "inside" is decided on them, the rest are occlusion rays
 };
@@ -53,23 +54,18 @@ struct AoBakeResult {
   size_t insideTexels = 0;
 };
 
-// The randomized-QMC standard error of V from the hit counts of K >= 2 independent groups of n rays in
-// all (group g has the rays i with i % K == g): the spread of the group means over sqrt(K(K-1)).
-inline double aoGroupError(const uint32_t* groupHits, uint32_t K, uint32_t n) {
-  if (K < 2 || n < K) return 0.5;
-  uint64_t total = 0;
-  for (uint32_t g = 0; g < K; ++g) total += groupHits[g];
-  const double mean = double(total) / double(n);
-  double ss = 0;
-  for (uint32_t g = 0; g < K; ++g) {
-    const uint32_t ng = n / K + (g < n % K ? 1u : 0u);
-    const double d = double(groupHits[g]) / double(ng) - mean;
-    ss += d * d;
-  }
-  return std::sqrt(ss / (double(K) * double(K - 1)));
+// The half-split estimate of a texel's standard error (see the file comment) from its n rays and the
+// hits among the first floor(n/2) and among the rest.
+constexpr double kHalfSplitScale = 1.3522000795;  // sqrt(2^1.5 - 1)
+inline double aoHalfSplitError(uint64_t firstHalfHits, uint64_t hits, uint64_t n) {
+  if (n < 2) return 0.5;
+  const uint64_t n1 = n / 2;
+  const double m1 = double(firstHalfHits) / double(n1), m2 = double(hits - firstHalfHits) / double(n - n1);
+  return std::fabs(m1 - m2) / 2.0 / kHalfSplitScale;
 }
 
-// The binomial standard-error bound (see the file comment).
+// The binomial standard-error bound, with the Agresti-Coull adjustment (h + 2)/(N + 4): an upper bound
+// for Monte Carlo sampling (tests size their references' noise with it).
 inline double aoStandardError(uint64_t hits, uint64_t n) {
   if (n == 0) return 0.5;
   double p = (double(hits) + 2.0) / (double(n) + 4.0);
@@ -101,16 +97,6 @@ inline glm::vec3 aoRayDirection(const AoRayFrame& f, uint32_t i, uint32_t seed) 
 
 inline glm::vec3 aoRayDirection(const TexelSample& s, uint32_t i, uint32_t seed) {
   return aoRayDirection(aoRayFrame(s), i, seed);
-}
-
-// The estimator's groups (randomized QMC): ray i of a texel is point i / K of group i % K's own
-// independently scrambled Sobol sequence, so the K group means are independent estimates of V and their
-// spread gives its standard error. Group 0 keeps the texel's seed.
-constexpr uint32_t kMaxEstimatorGroups = 16;
-inline uint32_t aoGroupSeed(uint32_t seed, uint32_t group) { return group == 0 ? seed : hashCombine(seed, 0x85EBCA6Bu * group); }
-
-inline glm::vec3 aoSampleDirection(const AoRayFrame& f, uint32_t i, uint32_t seed, uint32_t groups) {
-  return groups <= 1 ? aoRayDirection(f, i, seed) : aoRayDirection(f, i / groups, aoGroupSeed(seed, i % groups));
 }
 
 inline uint32_t aoTexelSeed(size_t texel, uint64_t userSeed) { return seedFor(texel, userSeed, 1); }

@@ -76,8 +76,8 @@ json bakeParameters(const BakeOptions& o) {
     p["samples"] = o.samples;
   }
   p["distance"] = distanceToJson(o.distance);
-  // The rays' sequences: a bake from another sampler is not up to date.
-  p["sampler"] = "sobol-owen-rqmc" + std::to_string(AoBakeOptions{}.estimatorGroups);
+  // The error estimate: a bake reported with another one is not up to date.
+  p["estimator"] = "half-split";
   // Recorded only when used, so that reports of bakes without them keep their up-to-date key.
   if (o.allowExternal) p["allowExternal"] = true;
   if (!o.ignoreExtensions.empty()) {

@@ -75,7 +75,6 @@ int main(int argc, char** argv) {
   for (size_t i = 0; i < texels.texels(); ++i)
     if (texels.covered[i]) covered.push_back(uint32_t(i));
   const float scale = scene.scale();
-  const uint32_t groups = uint32_t(AoBakeOptions{}.estimatorGroups);  // the baker's scramblings per texel
 
   auto runPlain = [&]() {
     tbb::enumerable_thread_specific<uint64_t> hitsTls(0);
@@ -83,14 +82,20 @@ int main(int argc, char** argv) {
       RTCIntersectContext ctx;
       rtcInitIntersectContext(&ctx);
       uint64_t& hits = hitsTls.local();
+      std::vector<AoRayFrame> frames;
+      std::vector<glm::vec3> origins;
       for (size_t k = r.begin(); k != r.end(); ++k) {
         const uint32_t t = covered[k];
         const uint32_t sb = texels.sampleBegin[t], sn = texels.sampleBegin[t + 1] - sb;
         const uint32_t seed = aoTexelSeed(t, 0);
+        frames.resize(sn), origins.resize(sn);
+        for (uint32_t j = 0; j < sn; ++j) {
+          frames[j] = aoRayFrame(texels.samples[sb + j]);
+          origins[j] = offsetRayOrigin(texels.samples[sb + j].p, texels.samples[sb + j].ng, scale);
+        }
         for (int s = 0; s < samples; ++s) {
-          const TexelSample& p = texels.samples[sb + uint32_t(s) % sn];
-          const glm::vec3 dir = aoSampleDirection(aoRayFrame(p), uint32_t(s), seed, groups);
-          const glm::vec3 org = offsetRayOrigin(p.p, p.ng, scale);
+          const glm::vec3 dir = aoRayDirection(frames[uint32_t(s) % sn], uint32_t(s), seed);
+          const glm::vec3& org = origins[uint32_t(s) % sn];
           RTCRay ray;
           ray.org_x = org.x, ray.org_y = org.y, ray.org_z = org.z;
           ray.dir_x = dir.x, ray.dir_y = dir.y, ray.dir_z = dir.z;

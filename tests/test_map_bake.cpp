@@ -153,9 +153,9 @@ EstimateCheck checkEstimate(const BlockMesh& m, int res, int samples, double tar
   return c;
 }
 
-// A floor at the foot of a wall: the estimate's RMS follows the measured error (randomized QMC), at fixed
-// counts and with --target-error, within the issue's [0.8, 1.5] (measured: 0.97-1.02 fixed, 0.93-0.98
-// adaptive on this scene and on the evaluation's blocks).
+// A floor at the foot of a wall: the estimate's RMS follows the measured error (the half-split estimate),
+// at fixed counts and with --target-error, within the issue's [0.8, 1.5] (measured here: 0.99 and 1.00 at
+// 16 and 256 samples, 0.90 with --target-error 0.01). The binomial bound gave 3 to 13.
 TEST(MapBake, EstimatedErrorMatchesTheMeasuredOne) {
   BlockMesh m;
   addQuad(m, {0, 0, -2}, {0, 0, 4}, {4, 0, 0}, {0, 0, 1, 0.5f});
@@ -180,8 +180,8 @@ TEST(MapBake, TargetErrorIsMetAndMatchesAHighSampleBake) {
   EXPECT_LE(c.measured, target);
   EXPECT_GE(c.estimated / c.measured, 0.8);
   EXPECT_LE(c.estimated / c.measured, 1.5);
-  // Adaptive sampling spends rays where they matter: the open texels far from the wall stop after the
-  // first batch, so the mean count stays well below what the texels at the wall's foot need.
+  // Adaptive sampling spends rays where they matter: the texels far from the wall stop after the first
+  // batch, those at its foot double their count at least twice.
   Baked b = bake(m, 64, 0, 2.0f, target);
   uint32_t lo = UINT32_MAX, hi = 0;
   for (size_t i = 0; i < b.texels.texels(); ++i)
