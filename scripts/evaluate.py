@@ -2,10 +2,11 @@
 """Regenerates docs/evaluation.md and its plots: every method's error against its run time, measured
 against the truth in this run (README "Evaluation"). Run through scripts/evaluate.sh, which builds first.
 
-  scripts/evaluate.py [--out out/eval] [--quick]
+  scripts/evaluate.py [--out out/eval] [--quick] [--baseline COMMIT]
 
 Sections:
-  1. map bake convergence: 16..4096 samples and --target-error values against a 65536-sample bake;
+  1. map bake convergence: 16..4096 samples and --target-error values against a 65536-sample bake, and
+     error against whole-process seconds on a 115,200-triangle heightfield (optionally beside another build);
   2. assembly: model x lookup x grid size against the contact-aware `aobake reference` on the sample room
      and dungeon (visible, all-texel and screen-space figures), the lookup's offset, the remaining error
      by cause, a flush seam before and after (scripts/evaluate_assembly.py);
@@ -15,6 +16,7 @@ Every number in the document is printed by this run; nothing is copied from else
 """
 import argparse
 import json
+import math
 import os
 import platform
 import re
@@ -75,10 +77,122 @@ def loglog(path, title, xlabel, ylabel, series, reference=None):
     plt.close()
 
 
+def baseline_binary(commit, out):
+    """Builds aobake at `commit` (a git worktree under out/) and returns its path."""
+    src = os.path.join(ROOT, "out", f"baseline-{commit}")  # kept across runs (out/eval is emptied)
+    exe = os.path.join(src, "build", "cli", "aobake")
+    if not os.path.exists(exe):
+        subprocess.run(["git", "-C", ROOT, "worktree", "add", "--force", "--detach", src, commit], check=True,
+                       capture_output=True)
+        subprocess.run(["cmake", "-S", src, "-B", os.path.join(src, "build"), "-G", "Ninja", "-DCMAKE_BUILD_TYPE=Release",
+                        "-DAOBAKE_BENCHMARKS=OFF"], check=True, capture_output=True)
+        subprocess.run(["ninja", "-C", os.path.join(src, "build"), "aobake"], check=True, capture_output=True)
+    return exe
+
+
+def time_to(rows, target):
+    """Whole-process seconds at which RMS reaches `target`, interpolated log-log between the two runs around it."""
+    pts = sorted((r["rms"], r["wall"]) for r in rows)
+    for (e0, t0), (e1, t1) in zip(pts, pts[1:]):
+        if e0 <= target <= e1 and e0 > 0 and e1 > e0:
+            f = (math.log(target) - math.log(e0)) / (math.log(e1) - math.log(e0))
+            return math.exp(math.log(t0) + f * (math.log(t1) - math.log(t0)))
+    return None
+
+
+def heightfield_section(a, out, docs, md):
+    """Error against whole-process seconds on a >= 100k-triangle block, optionally beside another build."""
+    print("1b. error against run time on the heightfield", flush=True)
+    hdir = os.path.join(out, "hf")
+    os.makedirs(hdir, exist_ok=True)
+    glb = os.path.join(hdir, "heightfield.glb")
+    subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "make_heightfield.py"), glb, "--n", "240"], check=True,
+                   capture_output=True)
+    res = "128" if a.quick else "256"
+    common = ["--resolution", res, "--distance", "0.5", "--no-grid"]
+    truthN = "1024" if a.quick else "8192"
+    truth_dir = os.path.join(hdir, "truth")
+    rep, _ = bake([glb], truth_dir, common + ["--samples", truthN, "--seed", "777"])
+    triangles = rep[0]["mesh"]["triangles"]
+    truth_est = rep[0]["ao"]["rmsError"]
+    truth = os.path.join(truth_dir, "heightfield.ao.exr")
+    fixed = [16, 64, 256] if a.quick else [16, 32, 64, 128, 256, 512, 1024]
+    targets = [0.02, 0.01] if a.quick else [0.04, 0.02, 0.01, 0.005]
+
+    def series(exe, tag, with_targets):
+        rows = []
+        settings = [["--samples", str(n)] for n in fixed] + ([["--target-error", str(e)] for e in targets] if with_targets else [])
+        for st in settings:
+            d = os.path.join(hdir, tag + "".join(st).replace("--", "-"))
+            shutil.rmtree(d, ignore_errors=True)
+            t0 = time.monotonic()
+            subprocess.run([exe, "bake", glb, "-o", d, "-q", "--force", "--max-samples", "16384", *common, *st], check=True,
+                           capture_output=True)
+            wall = time.monotonic() - t0
+            with open(os.path.join(d, "heightfield.bake.json")) as f:
+                r = json.load(f)
+            c = compare(os.path.join(d, "heightfield.ao.exr"), truth)
+            rows.append({"setting": " ".join(st), "kind": st[0], "wall": wall, "rays": r["ao"]["raysCast"],
+                         "trace": r["ao"]["seconds"], "rms": c["rms"], "est": r["ao"]["rmsError"],
+                         "phases": r.get("phases", {})})
+        return rows
+
+    ours = series(AOBAKE, "this", True)
+    base = None
+    if a.baseline:
+        exe = baseline_binary(a.baseline, out)
+        base = series(exe, "base", True)
+    md.append(f"### Error against whole-process seconds, {triangles:,}-triangle block\n")
+    md.append(f"The benchmark heightfield (`scripts/make_heightfield.py`, {triangles:,} triangles, UV = (u, v)) at {res} x {res}, "
+              f"D = 0.5, against a {truthN}-sample bake with another seed (its estimated RMS: {truth_est:.5f}). *Seconds* is "
+              "the whole `aobake bake` process (load, raster, BVH, trace, gutter, writing the maps)."
+              + (f" *Before* is the same command built from commit `{a.baseline}` (before the issue on speed and the "
+                 "error estimate), run in this same evaluation." if base else "") + "\n")
+    md.append("| build | setting | rays | seconds | trace seconds | RMS error | estimated RMS | estimated / measured |")
+    md.append("|---|---|---|---|---|---|---|---|")
+    for tag, rows in (("this", ours), ("before", base or [])):
+        for r in rows:
+            md.append(f"| {tag} | {r['setting']} | {r['rays']:,} | {r['wall']:.2f} | {r['trace']:.2f} | {r['rms']:.5f} | "
+                      f"{r['est']:.5f} | {r['est'] / r['rms'] if r['rms'] > 0 else float('nan'):.2f} |")
+    md.append("")
+    if ours and ours[len(fixed) - 1]["phases"]:
+        ph = ours[len(fixed) - 1]["phases"]
+        md.append(f"Seconds per phase of the {fixed[-1]}-sample bake (`phases` in the report): "
+                  + ", ".join(f"{k} {v:.3f}" for k, v in sorted(ph.items(), key=lambda kv: -kv[1])) + ".\n")
+    lines = []
+    for tag, rows in (("this", ours), ("before", base or [])):
+        for kind, label in (("--samples", "fixed samples"), ("--target-error", "--target-error")):
+            t = time_to([r for r in rows if r["kind"] == kind], 0.01)
+            lines.append((tag, label, t))
+    text = "Time to RMS 0.01 (interpolated between the two runs around it): " + "; ".join(
+        f"{tag}, {label}: {t:.2f} s" if t else f"{tag}, {label}: not bracketed" for tag, label, t in lines) + "."
+    if base:
+        best_this = min((t for tag, _, t in lines if tag == "this" and t), default=None)
+        best_base = min((t for tag, _, t in lines if tag == "before" and t), default=None)
+        if best_this and best_base:
+            text += f" Fastest against fastest: **{best_base / best_this:.2f}x**."
+    md.append(text + "\n")
+    ser = []
+    for tag, rows, mk in (("this", ours, "o"), ("before", base or [], "s")):
+        f = [r for r in rows if r["kind"] == "--samples"]
+        e = [r for r in rows if r["kind"] == "--target-error"]
+        if f:
+            ser.append((f"{tag}: fixed samples", [r["wall"] for r in f], [r["rms"] for r in f], mk + "-"))
+        if e:
+            ser.append((f"{tag}: --target-error", [r["wall"] for r in e], [r["rms"] for r in e], mk + "--"))
+    ser.append(("this: estimated RMS (fixed)", [r["wall"] for r in ours if r["kind"] == "--samples"],
+                [r["est"] for r in ours if r["kind"] == "--samples"], "x:"))
+    loglog(os.path.join(docs, "eval_heightfield_time.png"), f"{triangles:,}-triangle block: RMS against seconds",
+           "whole-process seconds", "RMS error (V)", ser)
+    md.append("![heightfield: error against seconds](eval_heightfield_time.png)\n")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "eval"))
     ap.add_argument("--quick", action="store_true", help="smaller settings (a smoke run; numbers not for the docs)")
+    ap.add_argument("--baseline", metavar="COMMIT", help="also time the heightfield bakes with aobake built from this "
+                    "commit (a git worktree in out/baseline-COMMIT), side by side")
     a = ap.parse_args()
     out = a.out
     shutil.rmtree(out, ignore_errors=True)
@@ -126,9 +240,9 @@ def main():
                      rep[0]["ao"]["raysCast"]))
     md.append("## 1. Map bake convergence\n")
     md.append(f"Block `samples/kit/stairs.glb` ({triangles} triangles) at {res} x {res}, D = 1, against a {truthN}-sample bake "
-              "with another seed. *Estimated* is the bake's own RMS of its per-texel standard-error estimate "
-              "(binomial with the Agresti-Coull adjustment); the ratio estimated/measured above 1 means the estimate is "
-              "conservative (Sobol sampling beats the binomial bound).\n")
+              "with another seed. *Estimated* is the bake's own RMS of its per-texel standard-error estimate (the "
+              "half-split estimate: the two halves of the texel's scrambled Sobol sequence, README \"AO\"); the issue's "
+              "bound for estimated / measured is [0.8, 1.5] (the binomial bound used before gave 3.2 to 13).\n")
     md.append("| setting | rays | seconds | RMS error | max error | estimated RMS | estimated / measured |")
     md.append("|---|---|---|---|---|---|---|")
     for kind, v, sec, rms, mx, est, rays in rows:
@@ -144,6 +258,7 @@ def main():
             ("target error: max", [r[2] for r in adapt], [r[4] for r in adapt], "s--"),
             ("fixed samples: estimated RMS", [r[2] for r in fixed], [r[5] for r in fixed], "x:")])
     md.append("![map bake convergence](eval_map_convergence.png)\n")
+    heightfield_section(a, out, docs, md)
 
     # ---- 2. Assembly against the reference -----------------------------------------------------------------
     print("2. assembly against the reference", flush=True)

@@ -2,7 +2,7 @@
 # Regenerates docs/evaluation.md and its plots (error against run time of every method, measured in this
 # run). Installs what is missing (python3-matplotlib for the plots, python3-numpy and python3-openimageio to
 # read maps), builds, runs scripts/evaluate.py.
-# About 3.5 minutes on 2 cores. Usage: scripts/evaluate.sh [--quick]
+# About 20 minutes on 2 cores. Usage: scripts/evaluate.sh [--quick] [--baseline COMMIT]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
