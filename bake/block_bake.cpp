@@ -6,6 +6,9 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <functional>
+
+#include <tbb/parallel_for.h>
 
 #include "bake/ao_bake.h"
 #include "bake/errors.h"
@@ -352,46 +355,49 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
     img.set("aobake:content", std::string(what));
     return img;
   };
-  {
-    ExrImage img;
-    img.width = W, img.height = H;
-    img.channels = {"Y"};
-    img.planes = {V};
-    addCommonAttributes(img, eff, name, inputHash);
-    img.set("aobake:content", std::string("visibility V = 1 - AO (1 = unoccluded)"));
-    writeExr(outDir / fs::u8path(name + ".ao.exr"), img);
-    outputs["ao"] = name + ".ao.exr";
-    writePng16Grey(outDir / fs::u8path(name + ".ao.png"), W, H, V);
-    outputs["aoPng"] = name + ".ao.png";
-  }
+  // The files are written concurrently (each to a temporary name, then renamed): for small bakes the
+  // writing is the largest phase after the rays.
+  std::vector<std::function<void()>> writes;
+  ExrImage aoImg;
+  aoImg.width = W, aoImg.height = H;
+  aoImg.channels = {"Y"};
+  aoImg.planes = {V};
+  addCommonAttributes(aoImg, eff, name, inputHash);
+  aoImg.set("aobake:content", std::string("visibility V = 1 - AO (1 = unoccluded)"));
+  writes.push_back([&] { writeExr(outDir / fs::u8path(name + ".ao.exr"), aoImg); });
+  outputs["ao"] = name + ".ao.exr";
+  writes.push_back([&] { writePng16Grey(outDir / fs::u8path(name + ".ao.png"), W, H, V); });
+  outputs["aoPng"] = name + ".ao.png";
   // With --unwrap the maps are laid out on the UV copy: it is an output too (an up-to-date bake needs it).
   if (o.unwrap) outputs["unwrapped"] = name + ".unwrapped.glb";
-  writeExr(outDir / fs::u8path(name + ".position.exr"), rgbaImage(P, "block-space position (m); A = coverage"));
+  const ExrImage posImg = rgbaImage(P, "block-space position (m); A = coverage");
+  writes.push_back([&] { writeExr(outDir / fs::u8path(name + ".position.exr"), posImg); });
   outputs["position"] = name + ".position.exr";
-  writeExr(outDir / fs::u8path(name + ".normal.exr"), rgbaImage(Nm, "block-space unit shading normal; A = coverage"));
+  const ExrImage nrmImg = rgbaImage(Nm, "block-space unit shading normal; A = coverage");
+  writes.push_back([&] { writeExr(outDir / fs::u8path(name + ".normal.exr"), nrmImg); });
   outputs["normal"] = name + ".normal.exr";
+  ExrImage errImg;
   if (o.errorMap) {
-    ExrImage img;
-    img.width = W, img.height = H;
-    img.channels = {"Y", "rays", "inside"};
-    img.planes.assign(3, std::vector<float>(N, 0.0f));
-    img.planes[0] = err;
-    for (size_t i = 0; i < N; ++i) img.planes[1][i] = float(baked.rays[i]), img.planes[2][i] = float(baked.inside[i]);
-    addCommonAttributes(img, eff, name, inputHash);
-    img.set("aobake:estimator", aoEstimatorName(ao));
-    img.set("aobake:content", std::string("Y = estimated standard error of V; rays = rays cast; inside = 1 where most of the first 16 rays (probe rays) hit back faces"));
-    writeExr(outDir / fs::u8path(name + ".error.exr"), img);
+    errImg.width = W, errImg.height = H;
+    errImg.channels = {"Y", "rays", "inside"};
+    errImg.planes.assign(3, std::vector<float>(N, 0.0f));
+    errImg.planes[0] = err;
+    for (size_t i = 0; i < N; ++i) errImg.planes[1][i] = float(baked.rays[i]), errImg.planes[2][i] = float(baked.inside[i]);
+    addCommonAttributes(errImg, eff, name, inputHash);
+    errImg.set("aobake:estimator", aoEstimatorName(ao));
+    errImg.set("aobake:content", std::string("Y = estimated standard error of V; rays = rays cast; inside = 1 where most of the first 16 rays (probe rays) hit back faces"));
+    writes.push_back([&] { writeExr(outDir / fs::u8path(name + ".error.exr"), errImg); });
     outputs["error"] = name + ".error.exr";
   }
-
+  ExrImage gridCommon;
   if (o.grid) {
-    ExrImage common;
-    addCommonAttributes(common, eff, name, inputHash);
-    common.set("aobake:gridPoints", o.gridPoints);
-    if (std::isinf(o.distance)) common.set("aobake:gridMargin", o.gridMargin);
-    writeGridFile(outDir / fs::u8path(name + ".grid.exr"), grid.grid, common.attributes);
+    addCommonAttributes(gridCommon, eff, name, inputHash);
+    gridCommon.set("aobake:gridPoints", o.gridPoints);
+    if (std::isinf(o.distance)) gridCommon.set("aobake:gridMargin", o.gridMargin);
+    writes.push_back([&] { writeGridFile(outDir / fs::u8path(name + ".grid.exr"), grid.grid, gridCommon.attributes); });
     outputs["grid"] = name + ".grid.exr";
   }
+  tbb::parallel_for(size_t(0), writes.size(), [&](size_t i) { writes[i](); });
 
   // The report, written last: it is the record that the outputs above are complete.
   double minV = 1, sumV = 0;
