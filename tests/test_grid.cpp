@@ -101,34 +101,83 @@ TEST(GridBake, SlabWithFiniteDistanceIsZeroBeyondD) {
   EXPECT_GT(near, 100);
 }
 
-TEST(GridBake, InteriorFillLeavesNoFullyOccludedPointNextToAnOpenOne) {
+// The fill against a known interior: the grid points inside a solid cube are exactly the interior ones,
+// the first wave's points (next to an open point) take the mean of their open face neighbours' traced A
+// (then renormalized like every point), and no filled point keeps a direction.
+TEST(GridBake, InteriorFillIsTheMeanOfTheOpenNeighbours) {
   BlockMesh m;
   addBox(m, {-1, -1, -1}, {1, 1, 1}, false);  // a solid cube: points inside see only back faces
   BlockScene scene(m, false);
   GridBakeOptions o;
-  o.points = 16;
-  o.samples = 256;
-  o.distance = 1.0f;
+  o.points = 32;
+  o.samples = 128;
+  o.distance = 4.0f;  // beyond the cube's diagonal: every ray from inside hits
   GridBakeResult r = bakeGrid(scene, o);
   const AoGrid& g = r.grid;
-  size_t interior = 0;
-  for (uint8_t v : r.interior) interior += v;
-  EXPECT_GT(interior, 0u);
-  EXPECT_EQ(r.interiorFilled, interior);
+  size_t inside = 0, firstWave = 0;
   const int off[6][3] = {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}};
   for (int k = 0; k < g.res.z; ++k)
     for (int j = 0; j < g.res.y; ++j)
       for (int i = 0; i < g.res.x; ++i) {
-        if (g.A[g.index(i, j, k)] < 1.0f) continue;
+        const size_t idx = g.index(i, j, k);
+        const glm::dvec3 p(g.position(i, j, k));
+        const double e = std::max({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
+        ASSERT_GT(std::fabs(e - 1.0), 1e-3);  // no point on a face: inside or out is clear
+        EXPECT_EQ(r.interior[idx], e < 1.0 ? 1 : 0) << "point (" << i << "," << j << "," << k << ")";
+        if (!r.interior[idx]) continue;
+        ++inside;
+        EXPECT_EQ(g.d[idx], glm::vec3(0.0f));
+        double sum = 0;
+        int open = 0;
         for (const auto& d : off) {
-          int a = i + d[0], b = j + d[1], c = k + d[2];
+          const int a = i + d[0], b = j + d[1], c = k + d[2];
           if (a < 0 || b < 0 || c < 0 || a >= g.res.x || b >= g.res.y || c >= g.res.z) continue;
-          EXPECT_EQ(g.A[g.index(a, b, c)], 1.0f) << "A = 1 at (" << i << "," << j << "," << k << ") next to A < 1";
+          const size_t nb = g.index(a, b, c);
+          if (!r.interior[nb]) sum += r.rawA[nb], ++open;
+        }
+        if (open == 0) continue;
+        ++firstWave;
+        const double mean = sum / open;
+        const double expected = std::max((mean - g.Am) / (1.0 - g.Am), 0.0);
+        EXPECT_NEAR(g.A[idx], expected, 1e-6) << "point (" << i << "," << j << "," << k << ")";
+      }
+  EXPECT_GT(firstWave, 50u);
+  EXPECT_EQ(r.interiorFilled, inside);
+  EXPECT_GT(inside, firstWave);  // deeper points came from later waves
+}
+
+// A wall thicker than a cell: its inner layer is interior and carries no direction, while the open points
+// beside it keep theirs, pointing into the wall from either side (not their meaningless mean).
+TEST(GridBake, ThinWallKeepsTheOpenSidesDirections) {
+  BlockMesh m;
+  addBox(m, {-0.15f, 0, -1}, {0.15f, 2, 1}, false);
+  BlockScene scene(m, false);
+  GridBakeOptions o;
+  o.points = 24;
+  o.samples = 512;
+  o.distance = 1.0f;
+  GridBakeResult r = bakeGrid(scene, o);
+  const AoGrid& g = r.grid;
+  size_t checkedInside = 0, checkedBeside = 0;
+  for (int k = 0; k < g.res.z; ++k)
+    for (int j = 0; j < g.res.y; ++j)
+      for (int i = 0; i < g.res.x; ++i) {
+        const glm::dvec3 p(g.position(i, j, k));
+        if (std::fabs(p.z) > 0.7 || p.y < 0.3 || p.y > 1.7) continue;  // away from the wall's edges
+        const size_t idx = g.index(i, j, k);
+        if (std::fabs(p.x) < 0.14) {
+          EXPECT_TRUE(r.interior[idx]);
+          EXPECT_EQ(g.d[idx], glm::vec3(0.0f));
+          ++checkedInside;
+        } else if (std::fabs(p.x) > 0.16 && std::fabs(p.x) < 0.4) {
+          EXPECT_FALSE(r.interior[idx]);
+          const double towardsWall = -std::copysign(1.0, p.x) * g.d[idx].x;
+          EXPECT_GT(towardsWall, 0.95) << "point at x = " << p.x;
+          ++checkedBeside;
         }
       }
-  // The filled values are means of open neighbours: below the raw interior value 1.
-  for (size_t i = 0; i < g.points(); ++i)
-    if (r.interior[i]) EXPECT_LT(g.A[i], 1.0f);
+  EXPECT_GT(checkedInside, 10u);
+  EXPECT_GT(checkedBeside, 20u);
 }
 
 TEST(GridBake, TooTightAGridFailsWithTheMarginThatWouldDo) {

@@ -125,7 +125,20 @@ TEST(MapBake, PlaneInsideAClosedOutwardBoxIsFlaggedInside) {
   addBox(m, {-2, -2, -2}, {2, 2, 2}, /*inward=*/false);
   addQuad(m, {-0.5f, 0, -0.5f}, {0, 0, 1}, {1, 0, 0}, {0.9f, 0.9f, 0.99f, 0.99f});
   Baked b = bake(m, 64, 64, INFINITY);
-  EXPECT_GT(b.ao.insideTexels, 0u);
+  // Every ray of the plane's texels hits a back face of the box: all of them are inside, and none of the
+  // box's own texels (they look out into empty space).
+  size_t plane = 0, planeInside = 0, boxInside = 0;
+  for (size_t i = 0; i < b.texels.texels(); ++i) {
+    if (!b.texels.covered[i]) continue;
+    const bool onPlane = std::fabs(b.texels.position[i].y) < 1e-4f && std::fabs(b.texels.position[i].x) < 0.6f;
+    plane += onPlane;
+    (onPlane ? planeInside : boxInside) += b.ao.inside[i];
+  }
+  std::printf("plane texels %zu, inside %zu; box texels inside %zu\n", plane, planeInside, boxInside);
+  EXPECT_GT(plane, 10u);
+  EXPECT_EQ(planeInside, plane);
+  EXPECT_EQ(boxInside, 0u);
+  EXPECT_EQ(b.ao.insideTexels, plane);
 }
 
 // RMS of the estimate and of the error against a 16384-sample bake with another seed (whose own error,
@@ -212,15 +225,37 @@ TEST(MapBake, BitIdenticalForOneAndTwoThreads) {
   EXPECT_EQ(0, std::memcmp(one.stdError.data(), two.stdError.data(), one.stdError.size() * sizeof(float)));
 }
 
-TEST(MapBake, OneSampleAndManySamplesStayInRange) {
+// The extremes of the sample count on the long wall (D = inf): with 1 ray a texel is 0 or 1 and the mean
+// over the floor's texels is the mean of the exact V within the binomial error of that many rays; with
+// 65536 every texel is within 4 binomial standard errors (Sobol does better) and 0.003 of its exact V.
+TEST(MapBake, OneSampleAndManySamplesMatchTheWallsFigure) {
+  const float h = 1.0f, L = 100.0f * h, X = 4.0f;
   BlockMesh m;
-  addBox(m, {-1, 0, -1}, {1, 2, 1}, false);
+  addQuad(m, {0, 0, -0.25f}, {0, 0, 0.5f}, {X, 0, 0}, {0, 0, 1, 0.5f});
+  addQuad(m, {0, 0, -L / 2}, {0, h, 0}, {0, 0, L}, {0, 0.5f, 1, 1});
   for (int samples : {1, 65536}) {
-    Baked b = bake(m, 8, samples, 1.0f);
+    SCOPED_TRACE(std::to_string(samples) + " samples");
+    const int res = samples == 1 ? 128 : 16;
+    Baked b = bake(m, res, samples, INFINITY);
+    double sumV = 0, sumExact = 0, sumVar = 0;
+    size_t n = 0;
     for (size_t i = 0; i < b.texels.texels(); ++i) {
-      ASSERT_TRUE(std::isfinite(b.ao.visibility[i]));
-      ASSERT_GE(b.ao.visibility[i], 0.0f);
-      ASSERT_LE(b.ao.visibility[i], 1.0f);
+      if (!b.texels.covered[i] || b.texels.normal[i].y < 0.9f) continue;
+      const glm::vec3 p = b.texels.position[i];
+      if (p.x < 0.05f) continue;
+      const double exact = 0.5 * (1.0 + p.x / std::sqrt(p.x * p.x + h * h)), v = b.ao.visibility[i];
+      if (samples == 1) {
+        EXPECT_TRUE(v == 0.0 || v == 1.0) << v;
+      } else {
+        EXPECT_LE(std::fabs(v - exact), std::min(0.003, 4 * std::sqrt(exact * (1 - exact) / samples))) << "x = " << p.x;
+      }
+      sumV += v, sumExact += exact, sumVar += exact * (1 - exact), ++n;
+    }
+    ASSERT_GT(n, 40u);
+    if (samples == 1) {
+      const double sigma = std::sqrt(sumVar) / double(n);
+      std::printf("1 sample: mean V %.4f over %zu texels, exact %.4f (sigma %.4f)\n", sumV / n, n, sumExact / n, sigma);
+      EXPECT_NEAR(sumV / n, sumExact / n, 4 * sigma);
     }
   }
 }

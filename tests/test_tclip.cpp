@@ -179,7 +179,8 @@ TEST(Tclip, ClosedFormMatchesQuadrature)
     }
     std::printf("closed form vs quadrature: %d points, max |error| = %.3g at c = %.17g, A = %.17g\n", count,
                 worst, worstC, worstA);
-    EXPECT_LT(worst, 1e-6);
+    // Measured 8.9e-16 (a few ulps of values up to 1); the README claims 1e-15 agreement.
+    EXPECT_LT(worst, 1e-15);
 }
 
 TEST(Tclip, SmallConesKeepRelativePrecision)
@@ -429,11 +430,13 @@ TEST(TclipTable, TexelCentresOnEndPoints)
     ASSERT_EQ(table.size(), static_cast<size_t>(size * size));
     for (int j = 0; j < size; ++j) {
         const double A = static_cast<double>(j) / (size - 1);
-        EXPECT_EQ(table[j * size + 0], static_cast<float>(tclip(-1.0, A)));
-        EXPECT_EQ(table[j * size + size - 1], static_cast<float>(tclip(1.0, A)));
+        EXPECT_NEAR(table[j * size + 0], quadratureT(-1.0, A), 6.0e-8);
+        EXPECT_NEAR(table[j * size + size - 1], quadratureT(1.0, A), 6.0e-8);
         for (int i = 0; i < size; ++i) {
             const double c = -1.0 + 2.0 * i / (size - 1);
-            EXPECT_EQ(table[j * size + i], static_cast<float>(tclip(c, A)));
+            // Against the independent quadrature (not the closed form that built the table): a float
+            // texel is within half an ulp of T (<= 6e-8) plus the quadrature's 1e-15.
+            EXPECT_NEAR(table[j * size + i], quadratureT(c, A), 6.0e-8) << "c = " << c << ", A = " << A;
             EXPECT_NEAR(tclipTableBilinear(table, size, c, A), table[j * size + i], 1e-15);
         }
     }
