@@ -334,6 +334,44 @@ TEST(AoGridSample, TrilinearIsExactForALinearField) {
   EXPECT_EQ(A, 0.0f);
 }
 
+// README "Grids": a filled interior point carries no direction (d = 0) and drops out of the lookup's
+// normalized sum of directions, while its A still counts: next to a thin wall the direction comes from the
+// open side alone, whatever the interior points' weights. Both lookups (plain and plane) obey it.
+TEST(AoGridSample, ZeroDirectionDropsOutOfTheLookup) {
+  AoGrid g;
+  g.res = {2, 2, 2};
+  g.bounds.lo = glm::vec3(0), g.bounds.hi = glm::vec3(1);
+  g.hasDirection = true;
+  g.A.assign(8, 0.0f);
+  g.d.assign(8, glm::vec3(0.0f));
+  const glm::vec3 open = glm::normalize(glm::vec3(-1, 0.2f, 0));
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 2; ++j) {
+      g.A[g.index(0, j, k)] = 0.8f;  // interior (filled): A, no direction
+      g.A[g.index(1, j, k)] = 0.3f;  // open, occluded towards -x
+      g.d[g.index(1, j, k)] = open;
+    }
+  for (double x : {0.1, 0.5, 0.9}) {
+    const glm::dvec3 p(x, 0.4, 0.6);
+    float A;
+    glm::vec3 d;
+    ASSERT_TRUE(g.sample(p, A, d));
+    EXPECT_NEAR(A, 0.8 * (1 - x) + 0.3 * x, 1e-6);
+    EXPECT_NEAR(glm::length(d - open), 0.0f, 1e-6) << "x = " << x;  // the open side's direction, not shortened
+    GridSample plane, plain;
+    // The receiver faces +y: every corner lies in front of or on its plane except the lower layer.
+    const PlaneLookup how = g.samplePlane(glm::dvec3(x, 0.0, 0.6), glm::dvec3(0, 1, 0), 0.0, plane, plain);
+    EXPECT_NEAR(glm::length(plain.d - open), 0.0f, 1e-6);
+    if (how == PlaneLookup::Plane) EXPECT_NEAR(glm::length(plane.d - open), 0.0f, 1e-6);
+  }
+  // With every corner interior there is no direction at all: d stays zero rather than some default.
+  for (auto& v : g.d) v = glm::vec3(0.0f);
+  float A;
+  glm::vec3 d(7.0f);
+  ASSERT_TRUE(g.sample(glm::dvec3(0.5), A, d));
+  EXPECT_EQ(d, glm::vec3(0.0f));
+}
+
 TEST(AoGridSample, OnePointThickAxis) {
   AoGrid g;
   g.res = {2, 1, 2};

@@ -284,10 +284,19 @@ json validate(const fs::path& file) {
   return r;
 }
 
-#define SKIP_WITHOUT_VALIDATOR(report)                                                                   \
-  if ((report).is_null())                                                                                 \
-  GTEST_SKIP() << "the glTF validator is not installed: run scripts/install_validator.sh (npm gltf-validator " \
-                  "into build/npm)"
+// Without the validator a check is skipped, except under CI=true (what .ci/run sets), where it fails:
+// CI installs the validator, so a missing one there is a broken setup, not a machine without npm.
+bool underCi() {
+  const char* ci = std::getenv("CI");
+  return ci && std::string(ci) == "true";
+}
+
+#define SKIP_WITHOUT_VALIDATOR(report)                                                                       \
+  if ((report).is_null()) {                                                                                  \
+    if (underCi()) FAIL() << "CI=true and the glTF validator is not installed (scripts/install_validator.sh)"; \
+    GTEST_SKIP() << "the glTF validator is not installed: run scripts/install_validator.sh (npm gltf-validator " \
+                    "into build/npm)";                                                                          \
+  }
 
 std::string issuesText(const json& r) {
   std::string s;

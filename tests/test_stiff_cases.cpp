@@ -188,7 +188,9 @@ TEST(Stiff, NonUniformAndNegativeScaleStayCloseToTheReference) {
   json c = compareOutputs(p.dir / "asm" / "manifest.json", p.dir / "ref" / "manifest.json", {});
   std::printf("non-uniform and negative scale: RMS %.4f max %.4f\n", c["overall"]["rms"].get<double>(),
               c["overall"]["maxAbs"].get<double>());
-  EXPECT_LT(c["overall"]["rms"].get<double>(), 0.1);
+  // Measured 0.0694 with the default seeds; the reference's own estimated RMS is 0.010-0.011, which another
+  // seed could move the measured figure by about half of: 0.075 leaves that margin and no more.
+  EXPECT_LT(c["overall"]["rms"].get<double>(), 0.075);
   expectFiniteMap(p.dir / "asm" / "floor.ao.exr");
   expectFiniteMap(p.dir / "asm" / "wall.ao.exr");
 }
@@ -217,10 +219,30 @@ TEST(Stiff, NonManifoldMeshBakes) {
   EXPECT_EQ(r.degenerateTriangles, 1u);
   EXPECT_EQ(r.computedNormals, 1u);
   for (const auto& n : r.mesh.normals) EXPECT_NEAR(glm::length(n), 1.0f, 1e-5);
-  RunResult b = runAobake("bake " + q(d / "fins.glb") + " -o " + q(d / "out") + " --resolution 16 --samples 16 --grid 4 --grid-samples 16 -q --allow-overlap");
-  if (b.code == 2) b = runAobake("bake " + q(d / "fins.glb") + " -o " + q(d / "out") + " --resolution 16 --samples 16 --grid 4 --grid-samples 16 -q");
+  RunResult b = runAobake("bake " + q(d / "fins.glb") + " -o " + q(d / "out") + " --resolution 16 --samples 64 --grid 4 --grid-samples 16 -q");
   ASSERT_EQ(b.code, 0) << b.err;
   expectFiniteMap(d / "out" / "fins.ao.exr");
+  // The two fins in the plane z = 0 face +z, where the third fin (x = 0, z in [0, 1 - y]) stands: their
+  // texels next to the shared edge are darkened by it (measured 0.41-0.47 on the side its normals lean to,
+  // 0.75-0.78 on the other), the far tips are not (0.97-1).
+  ExrImage ao = readExr(d / "out" / "fins.ao.exr"), at = readExr(d / "out" / "fins.position.exr");
+  const std::vector<float>&R = *at.plane("R"), &G = *at.plane("G"), &B = *at.plane("B"), &A = *at.plane("A");
+  size_t nearEdge = 0, tips = 0;
+  for (size_t i = 0; i < ao.planes[0].size(); ++i) {
+    if (A[i] <= 0) continue;
+    const float x = R[i], y = G[i], z = B[i], v = ao.planes[0][i];
+    if (std::fabs(z) > 1e-4f) continue;
+    if (std::fabs(x) < 0.1f && y > 0.1f && y < 0.5f) {
+      EXPECT_LT(v, 0.85f) << x << "," << y;
+      ++nearEdge;
+    }
+    if (std::fabs(x) > 0.8f) {
+      EXPECT_GT(v, 0.95f) << x << "," << y;
+      ++tips;
+    }
+  }
+  EXPECT_GT(nearEdge, 2u);
+  EXPECT_GT(tips, 2u);
 }
 
 TEST(Stiff, OneByOneMapBakes) {
