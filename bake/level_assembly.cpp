@@ -55,7 +55,7 @@ json writeLevelFiles(const fs::path& outDir, const Layout& layout, const std::ve
     for (const auto& w : gr.warnings)
       if (log) log("warning: " + w);
     out[isGlb ? "glb" : "gltf"] = {{"file", file}, {"nodes", gr.nodes}, {"materials", gr.materials},
-                                   {"images", gr.images}, {"warnings", gr.warnings}};
+                                   {"images", gr.images}, {"copiedImages", gr.copiedImages}, {"warnings", gr.warnings}};
   }
   return out;
 }

@@ -257,7 +257,22 @@ struct Level {
     return int(bufferViews.size()) - 1;
   }
 
-  std::string uriFor(const fs::path& file) const { return fileUriReference(absoluteNormal(file).lexically_relative(outDir)); }
+  // The URI of an image file. A file outside the output folder (a block's texture, the map of an instance
+  // no neighbour changes) is copied into its textures/ folder, one copy per distinct content, so that the
+  // folder can be moved or sent as it is; a missing file (warned) is referred to where it was.
+  std::map<std::string, std::string> copyOf;          // content hash -> URI of its copy
+  std::vector<std::pair<fs::path, fs::path>> copies;  // source file, copy (relative to outDir)
+  std::string uriFor(const fs::path& file) {
+    const fs::path abs = absoluteNormal(file), rel = abs.lexically_relative(outDir);
+    std::error_code ec;
+    if ((!rel.empty() && *rel.begin() != "..") || !fs::is_regular_file(abs, ec)) return fileUriReference(rel);
+    const std::vector<uint8_t> bytes = readFileBytes(abs);
+    const std::string h = hashBytes(bytes.data(), bytes.size());
+    if (auto it = copyOf.find(h); it != copyOf.end()) return it->second;
+    const fs::path copy = fs::path("textures") / fs::u8path(h.substr(0, 8) + "-" + pathString(abs.filename()));
+    copies.push_back({abs, copy});
+    return copyOf[h] = fileUriReference(copy);
+  }
 };
 
 // Views without a target get the one their accessors imply, when they are all vertex data or all
@@ -920,9 +935,19 @@ LevelGltfReport writeLevelGltf(const fs::path& target, const std::vector<LevelGl
     level.bin = {};  // its bytes are in the GLB now
     writeBytesAtomically(target, glb.data(), glb.size());
   } else {
+    // The copies and the .bin first, so that a finished .gltf never points at a missing file.
+    if (!level.copies.empty()) {
+      fs::create_directories(level.outDir / "textures", ec);
+      if (ec) throw OutputError(pathString(level.outDir / "textures") + ": cannot create the folder: " + ec.message());
+    }
+    for (const auto& [from, copy] : level.copies) {
+      const std::vector<uint8_t> bytes = readFileBytes(from);
+      writeBytesAtomically(level.outDir / copy, bytes.data(), bytes.size());
+    }
     writeBytesAtomically(binPath, level.bin.data(), level.bin.size());
     writeTextAtomically(target, text);
   }
+  report.copiedImages = level.copies.size();
   report.warnings = std::move(level.warnings);
   return report;
 }

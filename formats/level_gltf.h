@@ -43,11 +43,15 @@ struct LevelGltfInstance {
 
 struct LevelGltfReport {
   size_t nodes = 0, meshes = 0, materials = 0, images = 0;  // counts in the written glTF
+  size_t copiedImages = 0;  // image files copied into textures/ (they lay outside the output folder)
   std::vector<std::string> warnings;                        // what was dropped, viewer limits
 };
 
 // Writes target (level.gltf) and a binary buffer next to it (target stem + ".bin"), each atomically
 // (temporary name, then rename; the .bin first, so a finished .gltf never points at a missing buffer).
+// Image files outside the output folder (block textures, the maps of instances no neighbour changes) are
+// copied into its textures/ folder, one copy per distinct content (named by the first 8 hex digits of
+// its hash and the file's name), so the folder can be moved or sent.
 // A target ending in ".glb" is instead one self-contained GLB whose BIN chunk holds the geometry, every
 // AO map and every block image file of a known type (PNG, JPEG, or a file with a mimeType), so that a
 // viewer loads one file however many instances there are (DESIGN.md section 4: three.js stops at about

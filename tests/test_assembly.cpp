@@ -385,7 +385,13 @@ TEST(Assembly, LevelGltfFromTheCommandLinePassesTheValidator) {
   std::set<std::string> uris;
   for (const auto& img : g["images"]) uris.insert(img["uri"].get<std::string>());
   EXPECT_TRUE(uris.count("floor.ao.png"));
-  EXPECT_TRUE(uris.count("../baked/floor.ao.png"));
+  // The far floor's map is its block's own, outside the folder: a copy in textures/ with the same bytes.
+  std::string farUri;
+  for (const auto& u : uris)
+    if (u.rfind("textures/", 0) == 0 && u.find("floor.ao.png") != std::string::npos) farUri = u;
+  ASSERT_NE(farUri, "");
+  EXPECT_EQ(readAll(k.dir / "out" / farUri), readAll(k.dir / "baked" / "floor.ao.png"));
+  EXPECT_EQ(m["gltf"]["copiedImages"], 1);
   EXPECT_GE(g["materials"].size(), 4u);
   EXPECT_EQ(g["asset"]["extras"]["aobake"]["maps"], "assembled");
   EXPECT_EQ(g["asset"]["extras"]["aobake"]["model"], "cone");

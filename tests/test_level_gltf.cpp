@@ -27,6 +27,7 @@
 #include "formats/gltf_writer.h"
 #include "formats/level_gltf.h"
 #include "formats/png_io.h"
+#include "formats/tinygltf.h"
 #include "gltf_fixtures.h"
 #include "mesh_builders.h"
 
@@ -333,8 +334,8 @@ class LevelGltf : public ::testing::Test {
         {"p0", 2, glm::translate(glm::dmat4(1.0), glm::dvec3(1e6, 2, 1e6)), out / "maps" / fs::u8path("säule #1.png")},
         {"p1", 2, shear, blocks.dir / "pillar.ao.png"},
     };
-    expectedUri = {"../blocks/crate.ao.png", "maps/c1.png", "maps/w0%20ao.png", "../blocks/wall.ao.png",
-                   "maps/s%C3%A4ule%20%231.png", "../blocks/pillar.ao.png"};
+    // Maps outside the output folder are copies in its textures/ folder ("" here: checked by content).
+    expectedUri = {"", "maps/c1.png", "maps/w0%20ao.png", "", "maps/s%C3%A4ule%20%231.png", ""};
   }
 
   fs::path root, out, target;
@@ -412,9 +413,15 @@ TEST_F(LevelGltf, WritesEveryInstanceWithItsOwnMaterialsAndMap) {
       EXPECT_FALSE(mat["occlusionTexture"].contains("strength"));
       const json& tex = doc["textures"][mat["occlusionTexture"]["index"].get<int>()];
       const json& img = doc["images"][tex["source"].get<int>()];
-      EXPECT_EQ(img["uri"], expectedUri[i]);
       EXPECT_EQ(img["mimeType"], "image/png");
-      EXPECT_TRUE(fs::equivalent(out / fs::u8path(percentDecoded(img["uri"])), instances[i].map));
+      const fs::path file = out / fs::u8path(percentDecoded(img["uri"]));
+      if (!expectedUri[i].empty()) {
+        EXPECT_EQ(img["uri"], expectedUri[i]);
+        EXPECT_TRUE(fs::equivalent(file, instances[i].map));
+      } else {
+        EXPECT_EQ(img["uri"].get<std::string>().rfind("textures/", 0), 0u) << img["uri"];
+        EXPECT_EQ(readAll(file), readAll(instances[i].map)) << img["uri"];  // a copy of the block's map
+      }
       const json& sampler = doc["samplers"][tex["sampler"].get<int>()];
       EXPECT_EQ(sampler["wrapS"], 33071);
       EXPECT_EQ(sampler["minFilter"], 9987);
@@ -453,7 +460,9 @@ TEST_F(LevelGltf, WritesEveryInstanceWithItsOwnMaterialsAndMap) {
     EXPECT_EQ(base["extensions"]["KHR_texture_transform"], transform);
     EXPECT_EQ(brick["occlusionTexture"]["extensions"]["KHR_texture_transform"], transform);
     const json& baseImg = doc["images"][doc["textures"][base["index"].get<int>()]["source"].get<int>()];
-    EXPECT_EQ(baseImg["uri"], "../blocks/tex/brick%201.png");
+    EXPECT_EQ(baseImg["uri"].get<std::string>().rfind("textures/", 0), 0u) << baseImg["uri"];
+    EXPECT_NE(baseImg["uri"].get<std::string>().find("brick%201.png"), std::string::npos) << baseImg["uri"];
+    EXPECT_EQ(readAll(out / fs::u8path(percentDecoded(baseImg["uri"]))), readAll(blocks.dir / "tex" / "brick 1.png"));
     EXPECT_EQ(doc["samplers"][doc["textures"][base["index"].get<int>()]["sampler"].get<int>()]["magFilter"], 9728);
     const json& def = doc["materials"][mesh["primitives"][1]["material"].get<int>()];
     EXPECT_EQ(def["name"], "w0/default");
@@ -529,8 +538,14 @@ TEST_F(LevelGltf, WritesEveryInstanceWithItsOwnMaterialsAndMap) {
 
   // No temporary files are left.
   for (const auto& e : fs::directory_iterator(out))
-    EXPECT_TRUE(e.path().filename() == "level.gltf" || e.path().filename() == "level.bin" || e.path().filename() == "maps")
+    EXPECT_TRUE(e.path().filename() == "level.gltf" || e.path().filename() == "level.bin" || e.path().filename() == "maps" ||
+                e.path().filename() == "textures")
         << e.path();
+  // The copies: one per distinct content, nothing else.
+  std::set<std::string> copies;
+  for (const auto& e : fs::directory_iterator(out / "textures")) copies.insert(readAll(e.path()));
+  size_t copyFiles = size_t(std::distance(fs::directory_iterator(out / "textures"), fs::directory_iterator()));
+  EXPECT_EQ(copies.size(), copyFiles);
 
   const json v = validate(target);
   SKIP_WITHOUT_VALIDATOR(v);
@@ -766,9 +781,42 @@ TEST_F(LevelGltf, BlocksSharingATextureFileShareItsImage) {
   LevelGltfReport rep = writeLevelGltf(target, blocks.list, instances);
   const json doc = json::parse(readAll(target));
   size_t bricks = 0;
-  for (const auto& img : doc["images"]) bricks += img.value("uri", "") == "../blocks/tex/brick%201.png";
+  for (const auto& img : doc["images"]) bricks += img.value("uri", "").find("brick%201.png") != std::string::npos;
   EXPECT_EQ(bricks, 1u);
   EXPECT_EQ(rep.images, 8u);
+}
+
+// level.gltf's folder can be moved or sent: nothing it names lies outside it (block textures and the maps
+// of unchanged instances are copies inside), and the moved level still loads with its images and validates.
+TEST_F(LevelGltf, MovedFolderStillLoadsAndValidates) {
+  LevelGltfReport rep = writeLevelGltf(target, blocks.list, instances);
+  EXPECT_GE(rep.copiedImages, 2u);  // the brick texture and the blocks' own maps
+  const fs::path moved = root / "moved" / "elsewhere";
+  fs::remove_all(root / "moved");
+  fs::create_directories(moved.parent_path());
+  fs::rename(out, moved);
+  const json doc = json::parse(readAll(moved / "level.gltf"));
+  for (const auto& img : doc["images"]) {
+    const std::string uri = img.value("uri", "");
+    EXPECT_EQ(uri.find(".."), std::string::npos) << uri;
+    if (!uri.empty()) EXPECT_TRUE(fs::is_regular_file(moved / fs::u8path(percentDecoded(uri)))) << uri;
+  }
+  // It loads from its new place (tinygltf reads level.bin there), and every image file is a PNG.
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  loader.SetImageLoader([](tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
+                           void*) { return true; },
+                        nullptr);  // aobake's tinygltf decodes no images; the files are checked below
+  std::string err, warn;
+  EXPECT_TRUE(loader.LoadASCIIFromFile(&model, &err, &warn, pathString(moved / "level.gltf"))) << err;
+  EXPECT_EQ(model.images.size(), doc["images"].size());
+  for (const auto& im : model.images) {
+    if (im.uri.empty()) continue;
+    EXPECT_EQ(readAll(moved / fs::u8path(percentDecoded(im.uri))).substr(0, 4), "\x89PNG") << im.uri;
+  }
+  const json v = validate(moved / "level.gltf");
+  SKIP_WITHOUT_VALIDATOR(v);
+  EXPECT_EQ(v["numErrors"], 0) << issuesText(v);
 }
 
 // Morph targets are kept with their weights (the bake applied them, and a viewer must show the same
