@@ -113,7 +113,10 @@ Faces buildFaces(const BlockMesh& m, const std::vector<uint8_t>& include, double
     fs.N.push_back(len > 0 ? cr / len : dvec3(0, 0, 1));
     fs.A.push_back(0.5 * len);
   }
-  // Edges: neighbours across an edge with exactly two faces using it in opposite directions.
+  // Edges: neighbours across an edge with two faces using it in opposite directions. An edge with more
+  // faces (a double-sided shell stored twice, once per winding, gives four; fins on one edge, three)
+  // pairs them: faces that traverse it in opposite directions, closest normals first, so each side of a
+  // two-sided shell grows charts of its own; pairs folded by more than 120 degrees stay apart.
   struct E {
     uint32_t lo, hi, face;
     int8_t k;
@@ -137,10 +140,32 @@ Faces buildFaces(const BlockMesh& m, const std::vector<uint8_t>& include, double
   for (size_t i = 0; i < edges.size();) {
     size_t j = i;
     while (j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi) ++j;
-    if (j - i == 2 && edges[i].fwd != edges[i + 1].fwd && edges[i].face != edges[i + 1].face) {
-      const E &x = edges[i], &y = edges[i + 1];
+    auto link = [&](const E& x, const E& y) {
       fs.adj[x.face][x.k] = int32_t(y.face), fs.adjEdge[x.face][x.k] = y.k;
       fs.adj[y.face][y.k] = int32_t(x.face), fs.adjEdge[y.face][y.k] = x.k;
+    };
+    if (j - i == 2 && edges[i].fwd != edges[i + 1].fwd && edges[i].face != edges[i + 1].face) {
+      link(edges[i], edges[i + 1]);
+    } else if (j - i > 2) {
+      struct Pair {
+        double dot;
+        size_t a, b;
+      };
+      std::vector<Pair> pairs;
+      for (size_t a = i; a < j; ++a)
+        for (size_t b = a + 1; b < j; ++b)
+          if (edges[a].fwd != edges[b].fwd && edges[a].face != edges[b].face)
+            pairs.push_back({glm::dot(fs.N[edges[a].face], fs.N[edges[b].face]), a, b});
+      std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
+        if (x.dot != y.dot) return x.dot > y.dot;
+        return x.a != y.a ? x.a < y.a : x.b < y.b;  // deterministic among equal normals
+      });
+      std::vector<uint8_t> used(j - i, 0);
+      for (const Pair& pr : pairs) {
+        if (pr.dot < -0.5 || used[pr.a - i] || used[pr.b - i]) continue;
+        used[pr.a - i] = used[pr.b - i] = 1;
+        link(edges[pr.a], edges[pr.b]);
+      }
     }
     i = j;
   }

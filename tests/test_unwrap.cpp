@@ -926,3 +926,27 @@ TEST(Unwrap, SplitCopiesQuantizedSparseAndMorphTargetAttributes) {
   EXPECT_EQ(o["extensionsRequired"], j["extensionsRequired"]);
   expectValid(dir / "q.glb");
 }
+
+// A double-sided shell stored twice, once per winding (as a real kit's room-corner piece is): every edge
+// has four triangles. Faces pair across such edges by opposite traversal and closest normal, so each side
+// grows charts of its own: a floor and a wall give two charts per side, not one per triangle.
+TEST(Unwrap, TwoSidedShellStoredTwiceGrowsChartsPerSide) {
+  BlockMesh m;
+  addQuad(m, {0, 0, 0}, {0, 0, 4}, {4, 0, 0}, {}, 12, 12, /*doubleSided=*/true);  // floor, faces +y
+  addQuad(m, {0, 0, 0}, {0, 3, 0}, {0, 0, 4}, {}, 12, 9, /*doubleSided=*/true);   // wall, faces +x
+  const size_t one = m.triangles.size();
+  for (size_t t = 0; t < one; ++t) {  // the other winding of the same surface
+    const glm::uvec3 tri = m.triangles[t];
+    m.triangles.emplace_back(tri.x, tri.z, tri.y);
+    m.triSource.push_back(m.triSource[t]);
+  }
+  UnwrapOptions opt;
+  opt.resolution = 256;
+  const MeshUnwrap u = unwrapMesh(m, opt);
+  std::set<int32_t> charts(u.chartOf.begin(), u.chartOf.end());
+  std::printf("two-sided shell: %zu triangles, %zu charts\n", m.triangles.size(), charts.size());
+  EXPECT_EQ(charts.size(), 4u);  // floor and wall, each side
+  for (size_t t = 0; t < one; ++t) EXPECT_NE(u.chartOf[t], u.chartOf[t + one]) << "a chart holds both sides";
+  LayoutCheck c = checkLayout(meshWithUnwrap(m, u), opt.resolution, defaultGutter(opt.resolution), "two-sided shell");
+  EXPECT_EQ(c.charts, 4u);
+}
