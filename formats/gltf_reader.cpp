@@ -157,17 +157,7 @@ class Reader {
   std::vector<std::vector<glm::dmat4>> jointMatrices_;  // per skin, computed on first use
 };
 
-int componentSize(int type) {
-  switch (type) {
-    case TINYGLTF_COMPONENT_TYPE_BYTE:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
-    case TINYGLTF_COMPONENT_TYPE_SHORT:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
-    default: return 0;
-  }
-}
+int componentSize(int type) { return gltfComponentSize(type); }
 
 int typeComponents(int type) {
   switch (type) {
@@ -1002,6 +992,18 @@ GltfLoadResult loadGltf(const fs::path& file, const GltfLoadOptions& options) {
   out.files.push_back(file);
   Reader(bytes, name, file.parent_path(), options, out).run();
   return out;
+}
+
+int gltfComponentSize(int componentType) {
+  switch (componentType) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
+    default: return 0;
+  }
 }
 
 }  // namespace aobake

@@ -64,4 +64,8 @@ GltfLoadResult loadGltf(const std::filesystem::path& file, const GltfLoadOptions
 GltfLoadResult loadGltfFromMemory(const std::vector<uint8_t>& bytes, const std::string& name,
                                   const std::filesystem::path& baseDir, const GltfLoadOptions& options = {});
 
+// Bytes of one component of an accessor's componentType (glTF 2.0 section 3.6.2.2: 5120..5126), 0 for
+// an unknown type. Shared by the reader and the UV writer.
+int gltfComponentSize(int componentType);
+
 }  // namespace aobake

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bake/errors.h"
+#include "formats/gltf_reader.h"
 #include "formats/file_util.h"
 #include "formats/gltf_writer.h"
 
@@ -21,14 +22,7 @@ using ojson = nlohmann::ordered_json;
 namespace aobake {
 namespace {
 
-int componentSize(int type) {
-  switch (type) {
-    case 5120: case 5121: return 1;
-    case 5122: case 5123: return 2;
-    case 5125: case 5126: return 4;
-    default: return 0;
-  }
-}
+int componentSize(int type) { return gltfComponentSize(type); }
 
 int typeComponents(const std::string& t) {
   if (t == "SCALAR") return 1;
