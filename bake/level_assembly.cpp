@@ -119,14 +119,10 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
     }
   }
   // All blocks must agree on D: grids and maps baked with different ray distances do not composite.
-  for (size_t b = 1; b < blocks.size(); ++b)
-    if (blocks[b].distance != blocks[0].distance) {
-      const auto& inst = layout.instances[firstUse[b]];
-      auto dist = [](float d) { return std::isinf(d) ? std::string("inf") : std::to_string(d); };
-      throw InputError(lname + ": " + describeInstance(firstUse[b], inst.name) + ", block \"" + inst.block +
-                       "\": baked with --distance " + dist(blocks[b].distance) + " but block \"" + blocks[0].name +
-                       "\" with " + dist(blocks[0].distance) + "; bake all blocks of a level with the same distance");
-    }
+  for (size_t b = 1; b < blocks.size(); ++b) {
+    const auto& inst = layout.instances[firstUse[b]];
+    requireSameDistance(blocks[0], blocks[b], lname + ": " + describeInstance(firstUse[b], inst.name) + ", block \"" + inst.block + "\"");
+  }
   std::vector<float> table;
   int tableSize = 0;
   if (!opt.tclipFile.empty()) table = readTclipTable(opt.tclipFile, tableSize);

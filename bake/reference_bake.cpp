@@ -91,8 +91,7 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
     } catch (const nlohmann::json::exception& e) {
       throw InputError(who + ": " + pathString(layout.blocks.at(layout.blockNames[b])) + ": " + e.what());
     }
-    if (b > 0 && R.baked.distance != blocks[0].baked.distance)
-      throw InputError(who + ": baked with another --distance than block \"" + blocks[0].baked.name + "\"");
+    if (b > 0) requireSameDistance(blocks[0].baked, R.baked, who);
   }
   const float D = blocks.empty() ? 1.0f : blocks[0].baked.distance;
 

@@ -97,4 +97,11 @@ BakedBlock readBakedBlock(const fs::path& report, bool needGrid, const std::stri
   return b;
 }
 
+void requireSameDistance(const BakedBlock& first, const BakedBlock& other, const std::string& where) {
+  if (other.distance == first.distance) return;
+  auto dist = [](float d) { return std::isinf(d) ? std::string("inf") : std::to_string(d); };
+  throw InputError(where + ": baked with --distance " + dist(other.distance) + " but block \"" + first.name + "\" with " +
+                   dist(first.distance) + "; bake all blocks of a level with the same distance");
+}
+
 }  // namespace aobake

@@ -35,6 +35,11 @@ struct BakedBlock {
 // naming the file.
 BakedBlock readBakedBlock(const std::filesystem::path& report, bool needGrid, const std::string& name = "");
 
+// Throws InputError when `other` was baked with another ray distance D than `first`: grids and maps of
+// different D neither composite nor trace as one level (assemble and reference). `where` names `other`'s
+// first use in the layout.
+void requireSameDistance(const BakedBlock& first, const BakedBlock& other, const std::string& where);
+
 // An AO map file (a block's NAME.ao.exr or an instance's map): its visibility plane, channel Y.
 struct AoMap {
   int width = 0, height = 0;

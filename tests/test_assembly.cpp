@@ -272,6 +272,11 @@ TEST(Assembly, BadLayoutsExitThreeNameTheInstanceAndWriteNothing) {
     EXPECT_NE(r.err.find(c.expect), std::string::npos) << r.err;
     EXPECT_NE(r.err.find(c.layout.filename().string()), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(out)) << "something was written";
+    if (std::string(c.name) == "different D") {  // the reference refuses it with the same message
+      RunResult ref = runAobake("reference " + q(c.layout) + " -o " + q(out) + " -q --samples 4");
+      EXPECT_EQ(ref.code, 3) << ref.err;
+      EXPECT_NE(ref.err.find(c.expect), std::string::npos) << ref.err;
+    }
   }
 }
 
