@@ -123,9 +123,10 @@ Runner addBakeCommand(CLI::App& app) {
   c->add_option("--resolution", a->opt.resolution, "Map width and height in texels (1..16384)")->default_val(d.resolution);
   auto* samples = c->add_option("--samples", a->opt.samples, "Rays per texel")->default_val(d.samples);
   c->add_option("--target-error", a->opt.targetError,
-                "Sample adaptively until each texel's estimated standard error is below this (e.g. 0.01)")
+                "Sample adaptively: a texel's rays double in passes until its estimated standard error (pooled over "
+                "the 5 x 5 texels around) is below this (e.g. 0.01)")
       ->excludes(samples);
-  c->add_option("--max-samples", a->opt.maxSamples, "Cap on rays per texel with --target-error")->default_val(d.maxSamples);
+  c->add_option("--max-samples", a->opt.maxSamples, "Cap on rays per texel with --target-error (counts are 64 x 2^k up to it)")->default_val(d.maxSamples);
   c->add_option("--distance", a->distance, "Ray distance D in metres, or inf (unbounded)")->default_str("1.0");
   c->add_option("--gutter", a->opt.gutter, "Gutter width in texels (default: resolution/128, at least 2)");
   c->add_option("--ss", a->opt.supersample, "Supersampling: K x K sub-samples per texel")->default_val(d.supersample);
