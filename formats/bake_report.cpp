@@ -50,10 +50,18 @@ nlohmann::json readJsonFile(const fs::path& file) {
   } catch (const std::exception& e) {
     throw InputError(pathString(file) + ": cannot read: " + e.what());
   }
+  return parseJsonText(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), pathString(file));
+}
+
+nlohmann::json parseJsonText(std::string_view text, const std::string& name, int maxDepth) {
   try {
-    return nlohmann::json::parse(bytes.begin(), bytes.end());
+    return nlohmann::json::parse(text.begin(), text.end(), [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
+      if (depth > maxDepth)
+        throw InputError(name + ": invalid JSON: nested deeper than " + std::to_string(maxDepth) + " levels");
+      return true;
+    });
   } catch (const nlohmann::json::exception& e) {
-    throw InputError(pathString(file) + ": invalid JSON: " + e.what());
+    throw InputError(name + ": invalid JSON: " + e.what());
   }
 }
 

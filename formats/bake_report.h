@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 #include <nlohmann/json.hpp>
 
@@ -20,6 +21,11 @@ std::string relativePathString(const std::filesystem::path& p, const std::filesy
 
 // Reads a JSON file; throws InputError "FILE: invalid JSON: ..." or "FILE: cannot read".
 nlohmann::json readJsonFile(const std::filesystem::path& file);
+
+// JSON text parsed with a nesting limit (error messages print members, and code recursive over a document
+// must not meet a million nested brackets). Throws InputError "NAME: invalid JSON: ...".
+constexpr int kMaxJsonFileDepth = 64;
+nlohmann::json parseJsonText(std::string_view text, const std::string& name, int maxDepth = kMaxJsonFileDepth);
 
 // How a NAME.bake.json's block is read again (the reference, preview): its recorded UV set, and the
 // --allow-external and --ignore-extension choices the bake was made with (parameters allowExternal,

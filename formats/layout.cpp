@@ -51,19 +51,8 @@ Layout readLayout(const fs::path& file) {
 
 Layout parseLayout(const std::string& text, const fs::path& file) {
   const std::string fname = pathString(file);
-  json j;
-  try {
-    // A layout nests four levels; the limit keeps error messages (which print members) and anything
-    // recursive over the document away from a million nested brackets.
-    constexpr int kMaxDepth = 64;
-    j = json::parse(text, [&](int depth, json::parse_event_t, json&) {
-      if (depth > kMaxDepth)
-        throw InputError(fname + ": invalid JSON: nested deeper than " + std::to_string(kMaxDepth) + " levels");
-      return true;
-    });
-  } catch (const json::exception& e) {
-    throw InputError(fname + ": invalid JSON: " + e.what());
-  }
+  // A layout nests four levels; parseJsonText's limit (64) keeps it away from a million nested brackets.
+  const json j = parseJsonText(text, fname);
   if (!j.is_object()) throw InputError(fname + ": a layout must be a JSON object");
   // Compared as a 64-bit integer: get<int>() would truncate 4294967297 to 1.
   if (j.contains("version") && (!j["version"].is_number_integer() || j["version"].get<int64_t>() != 1))

@@ -280,6 +280,18 @@ TEST(Assembly, BadLayoutsExitThreeNameTheInstanceAndWriteNothing) {
   }
 }
 
+// Bake reports and manifests are read with the layout's nesting limit: a report of a million nested
+// brackets is refused (exit 3) instead of recursing through it.
+TEST(Assembly, DeeplyNestedBakeReportIsRefused) {
+  fs::path d = scratchDir("asm-deep-report");
+  writeText(d / "deep.bake.json", std::string(1000000, '[') + std::string(1000000, ']'));
+  writeText(d / "level.json", "{\"version\":1,\"blocks\":{\"deep\":\"deep.bake.json\"},\"instances\":[{\"name\":\"i0\",\"block\":\"deep\"}]}");
+  RunResult r = runAobake("assemble " + q(d / "level.json") + " -o " + q(d / "out") + " -q");
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("deep.bake.json: invalid JSON: nested deeper than 64 levels"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d / "out"));
+}
+
 TEST(Assembly, BitIdenticalForOneAndTwoThreads) {
   Kit k = bakeKit("asm-threads", 2.0f, 12);
   fs::path layout = writeLayout(k, "level.json", json::array({instance("floor", "floor", glm::dmat4(1.0)),
