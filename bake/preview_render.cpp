@@ -344,13 +344,7 @@ PreviewImage renderPreview(const PreviewScene& scene, const PreviewOptions& opt,
                   if (opt.sunShadows) {
                     const glm::vec3 pb = b0 * mesh.positions[tri.x] + b1 * mesh.positions[tri.y] + b2 * mesh.positions[tri.z];
                     const glm::vec3 p = offsetRayOrigin(s.linear * pb + s.translation, ng, s.originScale);
-                    RTCRay r;
-                    r.org_x = p.x, r.org_y = p.y, r.org_z = p.z;
-                    r.dir_x = sunDir.x, r.dir_y = sunDir.y, r.dir_z = sunDir.z;
-                    r.tnear = 0.0f, r.tfar = INFINITY, r.time = 0.0f;
-                    r.mask = 0xFFFFFFFFu, r.id = 0, r.flags = 0;
-                    rtcOccluded1(handle, &shadowCtx, &r);
-                    lit = r.tfar >= 0;  // Embree sets tfar = -inf when occluded
+                    lit = !rayOccluded(handle, shadowCtx, p, sunDir, INFINITY);
                   }
                   if (lit) light += opt.sun * ndl;
                 }

@@ -77,6 +77,17 @@ inline Hit traceRay(RTCScene scene, RTCIntersectContext& ctx, const glm::vec3& o
   return h;
 }
 
+// Whether anything stops one ray before tfar (rtcOccluded1: any hit ends the traversal).
+inline bool rayOccluded(RTCScene scene, RTCIntersectContext& ctx, const glm::vec3& org, const glm::vec3& dir, float tfar) {
+  RTCRay r;
+  r.org_x = org.x, r.org_y = org.y, r.org_z = org.z;
+  r.dir_x = dir.x, r.dir_y = dir.y, r.dir_z = dir.z;
+  r.tnear = 0.0f, r.tfar = tfar, r.time = 0.0f;
+  r.mask = 0xFFFFFFFFu, r.id = 0, r.flags = 0;
+  rtcOccluded1(scene, &ctx, &r);
+  return r.tfar < 0.0f;  // Embree sets tfar to -inf on a hit
+}
+
 // Up to 16 rays traced together (rtcOccluded16 / rtcIntersect16): the bakes' rays of one texel or grid
 // point share an origin, and Embree's 16-wide packet traversal (two 8-wide halves on AVX2) casts them
 // faster than one at a time. Lanes past count() are masked off.
@@ -86,7 +97,6 @@ struct RayPacket16 {
   unsigned count = 0;
 
   void clear() { count = 0; }
-  bool full() const { return count == 16; }
   void add(const glm::vec3& org, const glm::vec3& dir, float tfar) {
     const unsigned q = count++;
     rh.ray.org_x[q] = org.x, rh.ray.org_y[q] = org.y, rh.ray.org_z[q] = org.z;

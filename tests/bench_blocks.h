@@ -5,8 +5,36 @@
 #include <cmath>
 
 #include "bake/block_mesh.h"
+#include "bake/ray_scene.h"
 
 namespace aobake {
+
+// The 2 n^2 triangles of an (n+1) x (n+1) vertex grid (row-major), counter-clockwise seen from +y.
+inline void addGridTriangles(BlockMesh& m, int n) {
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+      m.triangles.emplace_back(a, c, d), m.triSource.push_back(0);
+      m.triangles.emplace_back(a, d, b), m.triSource.push_back(0);
+    }
+}
+
+// The benchmarks' plain Embree scene of a mesh: default flags and build quality, no filter (not the
+// baker's BlockScene). Release with rtcReleaseScene.
+inline RTCScene plainEmbreeScene(const BlockMesh& mesh) {
+  RTCDevice dev = embreeDevice();
+  RTCScene scene = rtcNewScene(dev);
+  RTCGeometry geom = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
+  rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, mesh.positions.data(), 0,
+                             sizeof(glm::vec3), mesh.positions.size());
+  rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.triangles.data(), 0,
+                             3 * sizeof(uint32_t), mesh.triangles.size());
+  rtcCommitGeometry(geom);
+  rtcAttachGeometry(scene, geom);
+  rtcReleaseGeometry(geom);
+  rtcCommitScene(scene);
+  return scene;
+}
 
 inline BlockMesh terrain(int n) {
   BlockMesh m;
@@ -27,13 +55,7 @@ inline BlockMesh terrain(int n) {
       m.normals.push_back(glm::normalize(glm::cross(dz, dx)));
       m.uvs.emplace_back(0.01f + 0.98f * u, 0.01f + 0.98f * v);
     }
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
-      // Counter-clockwise seen from +y: (a, c, d) and (a, d, b).
-      m.triangles.emplace_back(a, c, d), m.triSource.push_back(0);
-      m.triangles.emplace_back(a, d, b), m.triSource.push_back(0);
-    }
+  addGridTriangles(m, n);
   return m;
 }
 
@@ -57,12 +79,7 @@ inline BlockMesh heightfield(int n) {
       m.normals.push_back(glm::vec3(glm::normalize(glm::cross(dv, du))));
       m.uvs.emplace_back(float(u), float(v));
     }
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
-      m.triangles.emplace_back(a, c, d), m.triSource.push_back(0);
-      m.triangles.emplace_back(a, d, b), m.triSource.push_back(0);
-    }
+  addGridTriangles(m, n);
   return m;
 }
 

@@ -41,17 +41,7 @@ int main(int argc, char** argv) {
   }
   const BlockMesh mesh = heightfield(n);
   BlockScene scene(mesh, false);
-  RTCDevice dev = embreeDevice();
-  RTCScene plain = rtcNewScene(dev);
-  RTCGeometry geom = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
-  rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, mesh.positions.data(), 0,
-                             sizeof(glm::vec3), mesh.positions.size());
-  rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.triangles.data(), 0,
-                             3 * sizeof(uint32_t), mesh.triangles.size());
-  rtcCommitGeometry(geom);
-  rtcAttachGeometry(plain, geom);
-  rtcReleaseGeometry(geom);
-  rtcCommitScene(plain);
+  const RTCScene plain = plainEmbreeScene(mesh);
 
   GridBakeOptions o;
   o.points = points;
@@ -75,13 +65,7 @@ int main(int argc, char** argv) {
         const uint32_t seed = gridPointSeed(idx, 0);
         for (int s = 0; s < samples; ++s) {
           const glm::vec3 dir = gridRayDirection(uint32_t(s), seed);
-          RTCRay ray;
-          ray.org_x = p.x, ray.org_y = p.y, ray.org_z = p.z;
-          ray.dir_x = dir.x, ray.dir_y = dir.y, ray.dir_z = dir.z;
-          ray.tnear = 0.0f, ray.tfar = D, ray.time = 0.0f;
-          ray.mask = 0xFFFFFFFFu, ray.id = 0, ray.flags = 0;
-          rtcOccluded1(plain, &ctx, &ray);
-          hits += ray.tfar < 0.0f;
+          hits += rayOccluded(plain, ctx, p, dir, D);
         }
       }
     });

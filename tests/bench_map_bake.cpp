@@ -30,22 +30,6 @@ namespace {
 
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
-// A plain Embree scene of the mesh: default flags, default build quality.
-RTCScene plainScene(const BlockMesh& mesh) {
-  RTCDevice dev = embreeDevice();
-  RTCScene scene = rtcNewScene(dev);
-  RTCGeometry geom = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
-  rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, mesh.positions.data(), 0,
-                             sizeof(glm::vec3), mesh.positions.size());
-  rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.triangles.data(), 0,
-                             3 * sizeof(uint32_t), mesh.triangles.size());
-  rtcCommitGeometry(geom);
-  rtcAttachGeometry(scene, geom);
-  rtcReleaseGeometry(geom);
-  rtcCommitScene(scene);
-  return scene;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -70,7 +54,7 @@ int main(int argc, char** argv) {
   ro.width = ro.height = res;
   const TexelMap texels = rasterizeTexels(mesh, ro);
   BlockScene scene(mesh, false);
-  const RTCScene plain = plainScene(mesh);
+  const RTCScene plain = plainEmbreeScene(mesh);
   std::vector<uint32_t> covered;
   for (size_t i = 0; i < texels.texels(); ++i)
     if (texels.covered[i]) covered.push_back(uint32_t(i));
@@ -96,13 +80,7 @@ int main(int argc, char** argv) {
         for (int s = 0; s < samples; ++s) {
           const glm::vec3 dir = aoRayDirection(frames[uint32_t(s) % sn], uint32_t(s), seed);
           const glm::vec3& org = origins[uint32_t(s) % sn];
-          RTCRay ray;
-          ray.org_x = org.x, ray.org_y = org.y, ray.org_z = org.z;
-          ray.dir_x = dir.x, ray.dir_y = dir.y, ray.dir_z = dir.z;
-          ray.tnear = 0.0f, ray.tfar = D, ray.time = 0.0f;
-          ray.mask = 0xFFFFFFFFu, ray.id = 0, ray.flags = 0;
-          rtcOccluded1(plain, &ctx, &ray);
-          hits += ray.tfar < 0.0f;
+          hits += rayOccluded(plain, ctx, org, dir, D);
         }
       }
     });
