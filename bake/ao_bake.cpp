@@ -186,7 +186,10 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
       // Pooled: the error constant c = e^2 n^(3/2) of each texel (e its own estimate after n rays)
       // averaged over the window, over the texel's own n^(3/2); so more rays at a texel always lower its
       // pooled estimate, whatever its neighbours' counts.
-      for (size_t k = 0; k < C; ++k) est2[k] = estimate(k) * estimate(k) * std::pow(double(rays[k]), 1.5);
+      for (size_t k = 0; k < C; ++k) {
+        const double e = estimate(k);
+        est2[k] = e * e * std::pow(double(rays[k]), 1.5);
+      }
       tbb::parallel_for(size_t(0), C, [&](size_t k) {
         const int x = int(coveredList[k] % uint32_t(W)), y = int(coveredList[k] / uint32_t(W));
         double sum = 0;

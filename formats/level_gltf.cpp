@@ -261,16 +261,16 @@ struct Level {
   // no neighbour changes) is copied into its textures/ folder, one copy per distinct content, so that the
   // folder can be moved or sent as it is; a missing file (warned) is referred to where it was.
   std::map<std::string, std::string> copyOf;          // content hash -> URI of its copy
-  std::vector<std::pair<fs::path, fs::path>> copies;  // source file, copy (relative to outDir)
+  std::vector<std::pair<fs::path, std::vector<uint8_t>>> copies;  // copy (relative to outDir), its bytes
   std::string uriFor(const fs::path& file) {
     const fs::path abs = absoluteNormal(file), rel = abs.lexically_relative(outDir);
     std::error_code ec;
     if ((!rel.empty() && *rel.begin() != "..") || !fs::is_regular_file(abs, ec)) return fileUriReference(rel);
-    const std::vector<uint8_t> bytes = readFileBytes(abs);
+    std::vector<uint8_t> bytes = readFileBytes(abs);
     const std::string h = hashBytes(bytes.data(), bytes.size());
     if (auto it = copyOf.find(h); it != copyOf.end()) return it->second;
     const fs::path copy = fs::path("textures") / fs::u8path(h.substr(0, 8) + "-" + pathString(abs.filename()));
-    copies.push_back({abs, copy});
+    copies.push_back({copy, std::move(bytes)});
     return copyOf[h] = fileUriReference(copy);
   }
 };
@@ -940,10 +940,7 @@ LevelGltfReport writeLevelGltf(const fs::path& target, const std::vector<LevelGl
       fs::create_directories(level.outDir / "textures", ec);
       if (ec) throw OutputError(pathString(level.outDir / "textures") + ": cannot create the folder: " + ec.message());
     }
-    for (const auto& [from, copy] : level.copies) {
-      const std::vector<uint8_t> bytes = readFileBytes(from);
-      writeBytesAtomically(level.outDir / copy, bytes.data(), bytes.size());
-    }
+    for (const auto& [copy, bytes] : level.copies) writeBytesAtomically(level.outDir / copy, bytes.data(), bytes.size());
     writeBytesAtomically(binPath, level.bin.data(), level.bin.size());
     writeTextAtomically(target, text);
   }

@@ -145,12 +145,27 @@ TEST(MapBake, PlaneInsideAClosedOutwardBoxIsFlaggedInside) {
 // about 3e-4, is left in the measured figure).
 struct EstimateCheck {
   double estimated = 0, measured = 0;
-  uint64_t rays = 0;
+  Baked bake;
 };
 
-EstimateCheck checkEstimate(const BlockMesh& m, int res, int samples, double target) {
-  Baked b = bake(m, res, samples, 2.0f, target);
-  Baked ref = bake(m, res, 16384, 2.0f, 0, 1, /*seed=*/99);
+// A floor (4 x 4 m) at the foot of a 1 m wall, D = 2, at 64 x 64.
+const BlockMesh& footOfWall() {
+  static const BlockMesh m = [] {
+    BlockMesh w;
+    addQuad(w, {0, 0, -2}, {0, 0, 4}, {4, 0, 0}, {0, 0, 1, 0.5f});
+    addQuad(w, {0, 0, -2}, {0, 1, 0}, {0, 0, 4}, {0, 0.5f, 1, 1});
+    return w;
+  }();
+  return m;
+}
+
+EstimateCheck checkEstimate(int samples, double target) {
+  const BlockMesh& m = footOfWall();
+  const int res = 64;
+  static const Baked ref = bake(m, res, 16384, 2.0f, 0, 1, /*seed=*/99);  // once for the tests below
+  EstimateCheck c;
+  c.bake = bake(m, res, samples, 2.0f, target);
+  const Baked& b = c.bake;
   double e2 = 0, s2 = 0;
   size_t n = 0;
   for (size_t i = 0; i < b.texels.texels(); ++i) {
@@ -158,10 +173,8 @@ EstimateCheck checkEstimate(const BlockMesh& m, int res, int samples, double tar
     const double d = b.ao.visibility[i] - ref.ao.visibility[i];
     e2 += d * d, s2 += double(b.ao.stdError[i]) * b.ao.stdError[i], ++n;
   }
-  EstimateCheck c;
   c.measured = std::sqrt(e2 / double(n));
   c.estimated = std::sqrt(s2 / double(n));
-  c.rays = b.ao.raysCast;
   EXPECT_NEAR(c.estimated, b.ao.rmsError, 1e-6);
   return c;
 }
@@ -170,11 +183,8 @@ EstimateCheck checkEstimate(const BlockMesh& m, int res, int samples, double tar
 // at fixed counts and with --target-error, within the issue's [0.8, 1.5] (measured here: 0.99 and 1.00 at
 // 16 and 256 samples, 0.90 with --target-error 0.01). The binomial bound gave 3 to 13.
 TEST(MapBake, EstimatedErrorMatchesTheMeasuredOne) {
-  BlockMesh m;
-  addQuad(m, {0, 0, -2}, {0, 0, 4}, {4, 0, 0}, {0, 0, 1, 0.5f});
-  addQuad(m, {0, 0, -2}, {0, 1, 0}, {0, 0, 4}, {0, 0.5f, 1, 1});
   for (int samples : {16, 256}) {
-    const EstimateCheck c = checkEstimate(m, 64, samples, 0);
+    const EstimateCheck c = checkEstimate(samples, 0);
     std::printf("%d samples: estimated RMS %.5f, measured %.5f, ratio %.2f\n", samples, c.estimated, c.measured,
                 c.estimated / c.measured);
     EXPECT_GE(c.estimated / c.measured, 0.8) << samples;
@@ -183,19 +193,16 @@ TEST(MapBake, EstimatedErrorMatchesTheMeasuredOne) {
 }
 
 TEST(MapBake, TargetErrorIsMetAndMatchesAHighSampleBake) {
-  BlockMesh m;
-  addQuad(m, {0, 0, -2}, {0, 0, 4}, {4, 0, 0}, {0, 0, 1, 0.5f});
-  addQuad(m, {0, 0, -2}, {0, 1, 0}, {0, 0, 4}, {0, 0.5f, 1, 1});
   const double target = 0.01;
-  const EstimateCheck c = checkEstimate(m, 64, 0, target);
+  const EstimateCheck c = checkEstimate(0, target);
   std::printf("target-error 0.01: estimated RMS %.5f, measured %.5f (ratio %.2f), %llu rays\n", c.estimated, c.measured,
-              c.estimated / c.measured, (unsigned long long)c.rays);
+              c.estimated / c.measured, (unsigned long long)c.bake.ao.raysCast);
   EXPECT_LE(c.measured, target);
   EXPECT_GE(c.estimated / c.measured, 0.8);
   EXPECT_LE(c.estimated / c.measured, 1.5);
   // Adaptive sampling spends rays where they matter: the texels far from the wall stop after the first
   // batch, those at its foot double their count at least twice.
-  Baked b = bake(m, 64, 0, 2.0f, target);
+  const Baked& b = c.bake;
   uint32_t lo = UINT32_MAX, hi = 0;
   for (size_t i = 0; i < b.texels.texels(); ++i)
     if (b.texels.covered[i]) {
