@@ -69,6 +69,71 @@ size_t cornerIndex(const AoGrid& g, const Cell& c, int k, double& w, int ii[3]) 
   return g.index(ii[0], ii[1], ii[2]);
 }
 
+// The offset plane lookup when p and the offset point q fall in one grid cell (most lookups with offsets
+// below a cell): one pass over the 8 corners gives the plain sample (weights at p) and the plane sample
+// (weights at q), summed in the same order as the two separate passes, so the results are identical.
+// Returns false (nothing set) when the cells differ, or when the owners leave a sample no corner (the
+// two-pass lookup then handles it).
+bool samplePlaneOneCell(const AoGrid& g, const glm::dvec3& p, const glm::dvec3& n, double offset,
+                        GridSample& plane, GridSample& plain, const uint8_t* owner, uint8_t self,
+                        PlaneLookup& how) {
+  double wp[3][2], wq[3][2], da[3][2];
+  size_t off[3][2];
+  double hmin = 0.0;
+  const size_t stride[3] = {1, size_t(g.res.x), size_t(g.res.x) * size_t(g.res.y)};
+  for (int a = 0; a < 3; ++a) {
+    const double lo = double(g.bounds.lo[a]), ext = double(g.bounds.hi[a]) - lo;
+    if (g.res[a] > 1 && ext > 0) {
+      const double h = ext / double(g.res[a] - 1);
+      const double qa = std::clamp(p[a] + offset * n[a], lo, double(g.bounds.hi[a]));
+      const double up = std::clamp((p[a] - lo) / ext * double(g.res[a] - 1), 0.0, double(g.res[a] - 1));
+      const double uq = std::clamp((qa - lo) / ext * double(g.res[a] - 1), 0.0, double(g.res[a] - 1));
+      const int fp = std::min(int(std::floor(up)), g.res[a] - 2), f = std::min(int(std::floor(uq)), g.res[a] - 2);
+      if (fp != f) return false;
+      wp[a][0] = 1.0 - (up - f), wp[a][1] = up - f;
+      wq[a][0] = 1.0 - (uq - f), wq[a][1] = uq - f;
+      off[a][0] = size_t(f) * stride[a], off[a][1] = size_t(f + 1) * stride[a];
+      da[a][0] = (lo + double(f) * h - p[a]) * n[a], da[a][1] = (lo + double(f + 1) * h - p[a]) * n[a];
+      hmin = hmin == 0.0 ? h : std::min(hmin, h);
+    } else {
+      wp[a][0] = wq[a][0] = 1.0, wp[a][1] = wq[a][1] = 0.0;
+      off[a][0] = off[a][1] = 0;
+      da[a][0] = da[a][1] = 0.0;
+    }
+  }
+  const double tolerance = -1e-6 * hmin;
+  double allA = 0.0, allW = 0.0, qW = 0.0, frontW = 0.0, frontA = 0.0;
+  glm::dvec3 allD(0.0), frontD(0.0);
+  bool facing = false;
+  for (int k = 0; k < 8; ++k) {
+    const int b0 = k & 1, b1 = (k >> 1) & 1, b2 = (k >> 2) & 1;
+    const double w = wp[0][b0] * wp[1][b1] * wp[2][b2], v = wq[0][b0] * wq[1][b1] * wq[2][b2];
+    if (!(w > 0.0) && !(v > 0.0)) continue;
+    const size_t idx = off[0][b0] + off[1][b1] + off[2][b2];
+    if (owner && owner[idx] != 0 && owner[idx] != self) continue;  // inside a third instance
+    const double a = double(g.A[idx]);
+    const glm::dvec3 dk = g.hasDirection ? glm::dvec3(g.d[idx]) : glm::dvec3(0.0);
+    if (w > 0.0) allA += w * a, allW += w, allD += w * dk;
+    if (!(v > 0.0)) continue;
+    qW += v;
+    if (da[0][b0] + da[1][b1] + da[2][b2] < tolerance) continue;  // behind the receiver's tangent plane
+    if (g.hasDirection && a > 0.0 && dk == glm::dvec3(0.0)) facing = true;
+    frontW += v;
+    frontA += v * a;
+    frontD += (v * a) * dk;
+  }
+  if (owner && (!(allW > 0.0) || !(qW > 0.0))) return false;
+  plain.A = float(owner ? allA / allW : allA);
+  double len = glm::length(allD);
+  if (g.hasDirection && len > 1e-12) plain.d = glm::vec3(allD / len);
+  if (facing) return how = PlaneLookup::Facing, true;
+  if (!(frontW > 0.0)) return how = PlaneLookup::NoCornerInFront, true;
+  plane.A = float(frontA / frontW);
+  len = glm::length(frontD);
+  if (g.hasDirection && len > 1e-12) plane.d = glm::vec3(frontD / len);
+  return how = PlaneLookup::Plane, true;
+}
+
 }  // namespace
 
 double AoGrid::minSpacing() const {
@@ -107,6 +172,8 @@ PlaneLookup AoGrid::samplePlane(const glm::dvec3& p, const glm::dvec3& n, double
   plane = plain = GridSample{};
   if (points() == 0 || !contains(p)) return PlaneLookup::Outside;
   const bool offsetLookup = offset != 0.0 && std::isfinite(offset);
+  PlaneLookup how;
+  if (offsetLookup && samplePlaneOneCell(*this, p, n, offset, plane, plain, owner, self, how)) return how;
   if (offsetLookup) {  // the plain sample is taken at p itself, with the same corners left out
     GridSample atP;
     samplePlane(p, n, 0.0, atP, plain, owner, self);

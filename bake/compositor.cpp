@@ -246,9 +246,13 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
                 if (!nb.grid->sample(q, plain.A, plain.d)) continue;
                 ao = occlusion(plain.A, cone ? cosine(plain) : 0.0);
               } else {
-                glm::dvec3 nj = nb.normalToNeighbour * glm::dvec3(B.normal[t]);
-                const double njl = glm::length(nj);
-                nj = njl > 0 ? nj / njl : glm::dvec3(0.0);
+                // The receiver's normal in j's block space: with a similarity, n_w rotated back (unit).
+                glm::dvec3 nj = nInJ;
+                if (!(nb.similarity > 0)) {
+                  nj = nb.normalToNeighbour * glm::dvec3(B.normal[t]);
+                  const double njl = glm::length(nj);
+                  nj = njl > 0 ? nj / njl : glm::dvec3(0.0);
+                }
                 GridSample plane;
                 const PlaneLookup how = nb.grid->samplePlane(q, nj, nb.offset, plane, plain, nb.owner, nb.self);
                 if (how == PlaneLookup::Outside) continue;
