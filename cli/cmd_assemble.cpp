@@ -2,7 +2,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "bake/level_assembly.h"
+#include "bake/pipeline/level_assembly.h"
 #include "cli/commands.h"
 #include "cli/terminal.h"
 

@@ -5,12 +5,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "bake/block_bake.h"
-#include "bake/errors.h"
+#include "bake/pipeline/block_bake.h"
+#include "bake/runtime/errors.h"
 #include "cli/commands.h"
 #include "cli/terminal.h"
 #include "formats/file_util.h"
-#include "formats/layout.h"
+#include "bake/runtime/layout.h"
 
 namespace fs = std::filesystem;
 

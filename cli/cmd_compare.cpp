@@ -2,7 +2,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "bake/compare_outputs.h"
+#include "bake/pipeline/compare_outputs.h"
 #include "cli/commands.h"
 
 namespace fs = std::filesystem;

@@ -7,13 +7,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "bake/block_inspect.h"
-#include "bake/errors.h"
+#include "bake/pipeline/block_inspect.h"
+#include "bake/runtime/errors.h"
 #include "cli/commands.h"
 #include "formats/bake_report.h"
-#include "formats/exr_io.h"
+#include "bake/runtime/exr_io.h"
 #include "formats/file_util.h"
-#include "formats/grid_file.h"
+#include "bake/runtime/grid_file.h"
 #include "formats/png_io.h"
 
 namespace fs = std::filesystem;

@@ -6,9 +6,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "bake/errors.h"
-#include "bake/preview_cameras.h"
-#include "bake/preview_render.h"
+#include "bake/runtime/errors.h"
+#include "bake/pipeline/preview_cameras.h"
+#include "bake/pipeline/preview_render.h"
 #include "cli/commands.h"
 #include "cli/terminal.h"
 #include "formats/file_util.h"

@@ -2,8 +2,8 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "bake/errors.h"
-#include "bake/reference_bake.h"
+#include "bake/runtime/errors.h"
+#include "bake/pipeline/reference_bake.h"
 #include "cli/commands.h"
 #include "cli/terminal.h"
 

@@ -5,10 +5,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "bake/errors.h"
-#include "bake/tclip.h"
+#include "bake/runtime/errors.h"
+#include "bake/runtime/tclip.h"
 #include "cli/commands.h"
-#include "formats/exr_io.h"
+#include "bake/runtime/exr_io.h"
 
 namespace fs = std::filesystem;
 

@@ -4,8 +4,8 @@
 #include <filesystem>
 #include <memory>
 
-#include "bake/errors.h"
-#include "bake/uv_unwrap.h"
+#include "bake/runtime/errors.h"
+#include "bake/uv/uv_unwrap.h"
 #include "cli/commands.h"
 #include "formats/file_util.h"
 #include "formats/level_gltf.h"

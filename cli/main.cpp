@@ -6,8 +6,8 @@
 
 #include <tbb/global_control.h>
 
-#include "bake/errors.h"
-#include "bake/progress.h"
+#include "bake/runtime/errors.h"
+#include "bake/runtime/progress.h"
 #include "cli/commands.h"
 #include "formats/file_util.h"
 

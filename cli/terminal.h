@@ -6,7 +6,7 @@
 #include <mutex>
 #include <string>
 
-#include "bake/progress.h"
+#include "bake/runtime/progress.h"
 
 namespace aobake::cli {
 

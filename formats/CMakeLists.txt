@@ -3,18 +3,14 @@ add_library(aobake_formats STATIC
   tinygltf_impl.cpp
   gltf_reader.cpp
   file_util.cpp
-  exr_io.cpp
   png_io.cpp
   bake_report.cpp
   gltf_writer.cpp
-  grid_file.cpp
   level_gltf.cpp
   heatmap.cpp
-  layout.cpp
-  baked_block.cpp
   gltf_uv_writer.cpp
 )
 target_include_directories(aobake_formats PUBLIC ${PROJECT_SOURCE_DIR} /usr/include/stb)
-target_link_libraries(aobake_formats PUBLIC aobake_core nlohmann_json::nlohmann_json OpenEXR::OpenEXR
+target_link_libraries(aobake_formats PUBLIC aobake_runtime nlohmann_json::nlohmann_json OpenEXR::OpenEXR
   OpenMeshCore PNG::PNG xxhash)
 target_compile_definitions(aobake_formats PUBLIC _USE_MATH_DEFINES)

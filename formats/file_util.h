@@ -1,6 +1,5 @@
-// Files: whole-file reads, UTF-8 path strings for messages, content hashes (xxHash), and atomic
-// writes: every output is written to a temporary name in its folder and renamed over the target, so a
-// failed or interrupted run never leaves a half-written file where a good one was.
+// Files: URI references, folder containment and content hashes (xxHash); whole-file reads, UTF-8 path
+// strings and atomic writes come from bake/runtime/file_io.h (included).
 #pragma once
 
 #include <cstdint>
@@ -9,10 +8,9 @@
 #include <string>
 #include <vector>
 
-namespace aobake {
+#include "bake/runtime/file_io.h"
 
-std::vector<uint8_t> readFileBytes(const std::filesystem::path& p);
-std::string pathString(const std::filesystem::path& p);  // UTF-8
+namespace aobake {
 
 // URI references to files (RFC 3986), as glTF's uri members hold them.
 // A relative file path as a URI reference: '/' separators, every byte outside the unreserved set
@@ -29,23 +27,5 @@ bool isInsideFolder(const std::filesystem::path& dir, const std::filesystem::pat
 // 128-bit XXH3 of the concatenated files' bytes, as 32 hex digits.
 std::string hashFiles(const std::vector<std::filesystem::path>& files);
 std::string hashBytes(const void* data, size_t size);
-
-// The temporary name used for `target` (same folder, so the rename is atomic).
-std::filesystem::path temporaryPathFor(const std::filesystem::path& target);
-
-// Calls write(tmp) to produce the file at a temporary path, fsyncs it and renames it over target.
-// On any failure the temporary file is removed and OutputError is thrown; target is untouched.
-void writeAtomically(const std::filesystem::path& target,
-                     const std::function<void(const std::filesystem::path& tmp)>& write);
-void writeTextAtomically(const std::filesystem::path& target, const std::string& text);
-void writeBytesAtomically(const std::filesystem::path& target, const void* data, size_t size);
-
-// Temporary files still being written, removed by removePendingTemporaries() (from a signal handler's
-// follow-up, or at exit after an interruption).
-void removePendingTemporaries();
-
-// Removes temporary files in `dir` left by aobake processes that no longer run (killed with SIGKILL or
-// by a power cut mid-write); returns how many. Files of running processes are left alone.
-size_t removeStaleTemporaries(const std::filesystem::path& dir);
 
 }  // namespace aobake

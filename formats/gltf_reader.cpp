@@ -19,7 +19,7 @@
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
-#include "bake/errors.h"
+#include "bake/runtime/errors.h"
 #include "formats/file_util.h"
 #include "formats/tinygltf.h"
 

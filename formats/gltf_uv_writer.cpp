@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "bake/errors.h"
+#include "bake/runtime/errors.h"
 #include "formats/gltf_reader.h"
 #include "formats/file_util.h"
 #include "formats/gltf_writer.h"

@@ -6,7 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "bake/errors.h"
+#include "bake/runtime/errors.h"
 #include "formats/file_util.h"
 
 namespace fs = std::filesystem;

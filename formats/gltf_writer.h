@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "bake/block_mesh.h"
+#include "bake/runtime/block_mesh.h"
 
 namespace aobake {
 

@@ -22,7 +22,7 @@
 
 #include <glm/gtc/quaternion.hpp>
 
-#include "bake/errors.h"
+#include "bake/runtime/errors.h"
 #include "formats/file_util.h"
 #include "formats/gltf_writer.h"
 #include "formats/tinygltf.h"

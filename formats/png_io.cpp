@@ -6,7 +6,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "bake/errors.h"
+#include "bake/runtime/errors.h"
 #include "formats/file_util.h"
 
 namespace fs = std::filesystem;

@@ -12,8 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "bake/block_bake.h"
-#include "bake/level_assembly.h"
+#include "bake/pipeline/block_bake.h"
+#include "bake/pipeline/level_assembly.h"
 #include "formats/gltf_writer.h"
 #include "mesh_builders.h"
 

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "bake/block_mesh.h"
-#include "bake/ray_scene.h"
+#include "bake/runtime/block_mesh.h"
+#include "bake/trace/ray_scene.h"
 
 namespace aobake {
 

@@ -15,7 +15,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
-#include "bake/grid_bake.h"
+#include "bake/trace/grid_bake.h"
 #include "bench_blocks.h"
 
 using namespace aobake;

@@ -19,9 +19,9 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
-#include "bake/ao_bake.h"
-#include "bake/ray_origin.h"
-#include "bake/texel_raster.h"
+#include "bake/trace/ao_bake.h"
+#include "bake/trace/ray_origin.h"
+#include "bake/trace/texel_raster.h"
 #include "bench_blocks.h"
 
 using namespace aobake;

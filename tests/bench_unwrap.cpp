@@ -9,7 +9,7 @@
 #include <cstring>
 #include <filesystem>
 
-#include "bake/uv_unwrap.h"
+#include "bake/uv/uv_unwrap.h"
 #include "bench_blocks.h"
 #include "formats/gltf_writer.h"
 #include "mesh_builders.h"

@@ -9,11 +9,11 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
-#include "bake/block_bake.h"
-#include "bake/errors.h"
-#include "bake/level_assembly.h"
+#include "bake/pipeline/block_bake.h"
+#include "bake/runtime/errors.h"
+#include "bake/pipeline/level_assembly.h"
 #include "cli_runner.h"
-#include "formats/exr_io.h"
+#include "bake/runtime/exr_io.h"
 #include "formats/gltf_writer.h"
 #include "mesh_builders.h"
 

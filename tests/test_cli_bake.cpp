@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.h"
-#include "formats/exr_io.h"
+#include "bake/runtime/exr_io.h"
 #include "formats/gltf_writer.h"
 #include "gltf_fixtures.h"
 #include "mesh_builders.h"

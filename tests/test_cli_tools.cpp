@@ -6,9 +6,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "bake/tclip.h"
+#include "bake/runtime/tclip.h"
 #include "cli_runner.h"
-#include "formats/exr_io.h"
+#include "bake/runtime/exr_io.h"
 #include "formats/gltf_writer.h"
 #include "mesh_builders.h"
 

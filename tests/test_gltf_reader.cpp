@@ -5,7 +5,7 @@
 #include <cstring>
 #include <filesystem>
 
-#include "bake/errors.h"
+#include "bake/runtime/errors.h"
 #include "formats/gltf_reader.h"
 #include "formats/gltf_writer.h"
 #include "gltf_fixtures.h"

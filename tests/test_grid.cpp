@@ -7,10 +7,10 @@
 
 #include <tbb/global_control.h>
 
-#include "bake/errors.h"
-#include "bake/grid_bake.h"
+#include "bake/runtime/errors.h"
+#include "bake/trace/grid_bake.h"
 #include "cli_runner.h"
-#include "formats/grid_file.h"
+#include "bake/runtime/grid_file.h"
 #include "formats/gltf_writer.h"
 #include "mesh_builders.h"
 

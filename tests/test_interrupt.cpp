@@ -15,7 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.h"
-#include "formats/exr_io.h"
+#include "bake/runtime/exr_io.h"
 #include "formats/gltf_writer.h"
 #include "formats/png_io.h"
 #include "mesh_builders.h"

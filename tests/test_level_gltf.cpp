@@ -21,7 +21,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 
-#include "bake/errors.h"
+#include "bake/runtime/errors.h"
 #include "cli_runner.h"
 #include "formats/file_util.h"
 #include "formats/gltf_writer.h"

@@ -17,13 +17,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "bake/errors.h"
+#include "bake/runtime/errors.h"
 #include "cli_runner.h"
-#include "formats/exr_io.h"
+#include "bake/runtime/exr_io.h"
 #include "formats/file_util.h"
 #include "formats/gltf_reader.h"
-#include "formats/grid_file.h"
-#include "formats/layout.h"
+#include "bake/runtime/grid_file.h"
+#include "bake/runtime/layout.h"
 
 namespace fs = std::filesystem;
 using namespace aobake;

@@ -7,9 +7,9 @@
 
 #include <tbb/global_control.h>
 
-#include "bake/ao_bake.h"
-#include "bake/ray_scene.h"
-#include "bake/texel_raster.h"
+#include "bake/trace/ao_bake.h"
+#include "bake/trace/ray_scene.h"
+#include "bake/trace/texel_raster.h"
 #include "mesh_builders.h"
 
 using namespace aobake;

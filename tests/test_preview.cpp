@@ -14,10 +14,10 @@
 #include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
 
-#include "bake/block_bake.h"
-#include "bake/level_assembly.h"
-#include "bake/preview_cameras.h"
-#include "bake/preview_render.h"
+#include "bake/pipeline/block_bake.h"
+#include "bake/pipeline/level_assembly.h"
+#include "bake/pipeline/preview_cameras.h"
+#include "bake/pipeline/preview_render.h"
 #include "cli_runner.h"
 #include "formats/gltf_writer.h"
 #include "formats/heatmap.h"

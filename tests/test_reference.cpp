@@ -7,13 +7,13 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
-#include "bake/block_bake.h"
-#include "bake/compare_outputs.h"
-#include "bake/level_assembly.h"
-#include "bake/map_compare.h"
-#include "bake/reference_bake.h"
+#include "bake/pipeline/block_bake.h"
+#include "bake/pipeline/compare_outputs.h"
+#include "bake/pipeline/level_assembly.h"
+#include "bake/pipeline/map_compare.h"
+#include "bake/pipeline/reference_bake.h"
 #include "cli_runner.h"
-#include "formats/exr_io.h"
+#include "bake/runtime/exr_io.h"
 #include "formats/gltf_writer.h"
 #include "formats/png_io.h"
 #include "mesh_builders.h"

@@ -4,9 +4,9 @@
 
 #include <filesystem>
 
-#include "bake/texel_raster.h"
+#include "bake/trace/texel_raster.h"
 #include "formats/gltf_reader.h"
-#include "formats/layout.h"
+#include "bake/runtime/layout.h"
 
 namespace fs = std::filesystem;
 using namespace aobake;

@@ -9,17 +9,17 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
-#include "bake/ao_bake.h"
-#include "bake/block_bake.h"
-#include "bake/compare_outputs.h"
-#include "bake/level_assembly.h"
-#include "bake/reference_bake.h"
-#include "bake/texel_raster.h"
+#include "bake/trace/ao_bake.h"
+#include "bake/pipeline/block_bake.h"
+#include "bake/pipeline/compare_outputs.h"
+#include "bake/pipeline/level_assembly.h"
+#include "bake/pipeline/reference_bake.h"
+#include "bake/trace/texel_raster.h"
 #include "cli_runner.h"
-#include "formats/exr_io.h"
+#include "bake/runtime/exr_io.h"
 #include "formats/gltf_reader.h"
 #include "formats/gltf_writer.h"
-#include "formats/grid_file.h"
+#include "bake/runtime/grid_file.h"
 #include "mesh_builders.h"
 
 namespace fs = std::filesystem;

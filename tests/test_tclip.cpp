@@ -1,7 +1,7 @@
 // Tests of T_clip (bake/tclip.h): the closed form against an independent quadrature, the identities of
 // DESIGN.md section 2, range safety for every float input, monotonicity, the thesis's numeric method and
 // the engine table.
-#include "bake/tclip.h"
+#include "bake/runtime/tclip.h"
 
 #include <gtest/gtest.h>
 

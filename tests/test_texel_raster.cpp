@@ -1,8 +1,8 @@
 // UV-space rasterization (DESIGN.md 3.1) and the gutter (3.3).
 #include <gtest/gtest.h>
 
-#include "bake/gutter.h"
-#include "bake/texel_raster.h"
+#include "bake/trace/gutter.h"
+#include "bake/trace/texel_raster.h"
 #include "mesh_builders.h"
 
 using namespace aobake;

@@ -16,13 +16,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "bake/ao_bake.h"
-#include "bake/errors.h"
-#include "bake/gutter.h"
-#include "bake/ray_scene.h"
-#include "bake/texel_raster.h"
-#include "bake/uv_quality.h"
-#include "bake/uv_unwrap.h"
+#include "bake/trace/ao_bake.h"
+#include "bake/runtime/errors.h"
+#include "bake/trace/gutter.h"
+#include "bake/trace/ray_scene.h"
+#include "bake/trace/texel_raster.h"
+#include "bake/trace/uv_quality.h"
+#include "bake/uv/uv_unwrap.h"
 #include "cli_runner.h"
 #include "formats/file_util.h"
 #include "formats/gltf_reader.h"

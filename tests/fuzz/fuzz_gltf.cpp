@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "bake/errors.h"
+#include "bake/runtime/errors.h"
 #include "formats/gltf_reader.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

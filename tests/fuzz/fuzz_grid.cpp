@@ -5,9 +5,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "bake/errors.h"
-#include "formats/exr_io.h"
-#include "formats/grid_file.h"
+#include "bake/runtime/errors.h"
+#include "bake/runtime/exr_io.h"
+#include "bake/runtime/grid_file.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::vector<uint8_t> bytes(data, data + size);

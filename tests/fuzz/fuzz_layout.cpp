@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <string>
 
-#include "bake/errors.h"
-#include "formats/layout.h"
+#include "bake/runtime/errors.h"
+#include "bake/runtime/layout.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

@@ -1,0 +1,243 @@
+// Reference bake: see reference_bake.h.
+#include "bake/pipeline/reference_bake.h"
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <set>
+
+#include "bake/trace/ao_bake.h"
+#include "bake/runtime/compositor.h"
+#include "bake/trace/contact_probe.h"
+#include "bake/runtime/errors.h"
+#include "bake/trace/gutter.h"
+#include "bake/pipeline/level_assembly.h"
+#include "bake/trace/level_scene.h"
+#include "bake/pipeline/memory_budget.h"
+#include "bake/trace/texel_raster.h"
+#include "formats/bake_report.h"
+#include "bake/runtime/baked_block.h"
+#include "bake/runtime/exr_io.h"
+#include "formats/file_util.h"
+#include "formats/gltf_reader.h"
+#include "bake/runtime/layout.h"
+#include "formats/png_io.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace aobake {
+
+namespace {
+
+struct RefBlock {
+  BakedBlock baked;
+  BlockMesh mesh;
+  TexelMap texels;
+  std::unique_ptr<BlockScene> scene;
+  int gutter = 0;
+  int samples = 256;         // the block's fixed sample count, or
+  double targetError = 0.0;  // its adaptive target (> 0) and cap
+  int maxSamples = 16384;
+  uint64_t seed = 0;
+  bool ignoreBackfaces = false;
+};
+
+}  // namespace
+
+json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const ReferenceOptions& opt,
+                    const ProgressFn& progress, const LogFn& log) {
+  auto t0 = std::chrono::steady_clock::now();
+  Layout layout = readLayout(layoutFile);
+  const std::string lname = pathString(layoutFile);
+  if (opt.samples < 0 || opt.targetError < 0) throw InputError("--samples and --target-error must be positive");
+  if (!(opt.contactFraction >= 0 && opt.contactFraction <= 0.5))
+    throw InputError("--contact must lie in [0, 0.5] (a fraction of the ray distance), got " + std::to_string(opt.contactFraction));
+
+  std::vector<RefBlock> blocks(layout.blockNames.size());
+  const std::vector<size_t> firstUse = firstInstanceOfBlocks(layout);
+  size_t need = 0;
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    const auto& inst = layout.instances[firstUse[b]];
+    const std::string who = lname + ": " + describeInstance(firstUse[b], inst.name) + ", block \"" + inst.block + "\"";
+    RefBlock& R = blocks[b];
+    try {
+      R.baked = readBakedBlock(layout.blocks.at(layout.blockNames[b]), false, layout.blockNames[b]);
+      const json& p = R.baked.json.at("parameters");
+      R.gutter = p.at("gutter").get<int>();
+      R.seed = p.at("seed").get<uint64_t>();
+      R.ignoreBackfaces = p.at("ignoreBackfaces").get<bool>();
+      if (p.contains("targetError")) {
+        R.targetError = p.at("targetError").get<double>();
+        R.maxSamples = p.at("maxSamples").get<int>();
+      } else {
+        R.samples = p.at("samples").get<int>();
+      }
+      int ss = p.at("supersample").get<int>();
+      GltfLoadOptions lo = recordedLoadOptions(R.baked.json);
+      lo.uvSet = R.baked.uvSet;
+      GltfLoadResult loaded = loadGltf(R.baked.input, lo);
+      if (hashFiles(loaded.files) != R.baked.json.at("inputHash").get<std::string>())
+        throw InputError(pathString(R.baked.input) + " changed since the block was baked; bake it again");
+      R.mesh = std::move(loaded.mesh);
+      TexelRasterOptions ro;
+      ro.width = R.baked.width, ro.height = R.baked.height, ro.supersample = ss;
+      need += texelMapBytesEstimate(R.mesh, ro) + R.mesh.triangles.size() * 160;
+      checkMemory(need, lname + ": the reference bake");
+      R.texels = rasterizeTexels(R.mesh, ro);
+      R.scene = std::make_unique<BlockScene>(R.mesh, R.ignoreBackfaces);
+    } catch (const InputError& e) {
+      throw InputError(who + ": " + e.what());
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(who + ": " + pathString(layout.blocks.at(layout.blockNames[b])) + ": " + e.what());
+    }
+    if (b > 0) requireSameDistance(blocks[0].baked, R.baked, who);
+  }
+  const float D = blocks.empty() ? 1.0f : blocks[0].baked.distance;
+
+  // Level space: the world shifted to a level origin (float precision far from the world origin).
+  std::vector<Box3> worldBoxes;
+  for (const auto& inst : layout.instances) worldBoxes.push_back(transformBox(blocks[inst.blockIndex].scene->bounds(), inst.transform));
+  const glm::dvec3 origin = levelOrigin(worldBoxes);
+  std::vector<glm::dmat4> toLevel;
+  std::vector<int> instBlock;
+  for (const auto& inst : layout.instances) {
+    glm::dmat4 m = inst.transform;
+    m[3] -= glm::dvec4(origin, 0.0);
+    toLevel.push_back(m);
+    instBlock.push_back(inst.blockIndex);
+  }
+  std::vector<const BlockScene*> scenes;
+  for (const auto& b : blocks) scenes.push_back(b.scene.get());
+  LevelScene level(scenes, instBlock, toLevel);
+  std::vector<const BlockScene*> instanceScenes;
+  for (int b : instBlock) instanceScenes.push_back(blocks[size_t(b)].scene.get());
+  const ContactProbe probe(instanceScenes, toLevel);
+
+  std::error_code ec;
+  fs::create_directories(outDir, ec);
+  if (ec) throw OutputError(pathString(outDir) + ": cannot create the output folder: " + ec.message());
+  removeStaleTemporaries(outDir);
+  const std::vector<std::string> stems = instanceFileStems(layout);
+
+  json instances = json::array();
+  std::vector<fs::path> pngs(layout.instances.size());
+  uint64_t rays = 0;
+  size_t hiddenTotal = 0, contactTotal = 0, enclosedTotal = 0;
+  double traceSeconds = 0, probeSeconds = 0;
+  for (size_t i = 0; i < layout.instances.size(); ++i) {
+    const LayoutInstance& li = layout.instances[i];
+    RefBlock& B = blocks[li.blockIndex];
+    AoTarget target;
+    target.scene = level.handle();
+    target.toScene = toLevel[i];
+    target.identity = toLevel[i] == glm::dmat4(1.0);
+    double maxScale = 0;
+    for (int c = 0; c < 3; ++c) maxScale = std::max(maxScale, glm::length(glm::dvec3(toLevel[i][c])));
+    target.originScale = float(B.scene->scale() * maxScale);
+    target.isBackface = [&level](const Hit& h, const glm::vec3& dir) { return level.isBackface(h, dir); };
+    AoBakeOptions ao;
+    // The block's own sampling (fixed or adaptive) unless the command gives one: the same sampler and
+    // seed as the block bake, so a lone block's reference is its bake.
+    if (opt.samples > 0 || opt.targetError > 0) {
+      ao.samples = opt.samples > 0 ? opt.samples : B.samples;
+      ao.targetError = opt.targetError;
+      ao.maxSamples = opt.maxSamples;
+    } else {
+      ao.samples = B.samples;
+      ao.targetError = B.targetError;
+      ao.maxSamples = B.maxSamples;
+    }
+    ao.distance = D;
+    ao.seed = B.seed;
+    // Contact distance in level-space metres: a fraction of D, or of the block's size when D is unbounded.
+    const double contact = opt.contactFraction * (std::isfinite(D) ? double(D) : double(target.originScale));
+    ao.contactDistance = float(contact);
+    AoBakeResult r = bakeAo(target, B.texels, ao, progress);
+    rays += r.raysCast;
+    traceSeconds += r.seconds;
+    const auto p0 = std::chrono::steady_clock::now();
+    const std::vector<uint8_t> inContact = probe.contacts(i, B.texels, contact);
+    probeSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - p0).count();
+    std::vector<float> V = r.visibility;
+    std::vector<float> hidden(V.size(), 0.0f);
+    size_t nHidden = 0, nContact = 0, nEnclosed = 0;
+    if (contact > 0)
+      for (size_t t = 0; t < V.size(); ++t) {
+        if (!B.texels.covered[t]) continue;
+        nContact += inContact[t];
+        nEnclosed += r.inside[t];
+        if (inContact[t] || r.inside[t]) hidden[t] = 1.0f, V[t] = 0.0f, ++nHidden;
+      }
+    hiddenTotal += nHidden, contactTotal += nContact, enclosedTotal += nEnclosed;
+    applyGutter(V, gutterSources(B.texels.covered, B.texels.width, B.texels.height, B.gutter));
+    float minV = 1;
+    for (size_t t = 0; t < V.size(); ++t)
+      if (B.texels.covered[t] && hidden[t] == 0.0f) minV = std::min(minV, V[t]);
+    std::vector<ExrAttribute> attrs = {{"aobake:instance", li.name}, {"aobake:block", li.block},
+                                       {"aobake:distance", D}, {"aobake:seed", std::to_string(ao.seed)}};
+    if (ao.targetError > 0) attrs.push_back({"aobake:targetError", float(ao.targetError)});
+    else attrs.push_back({"aobake:samples", ao.samples});
+    const auto [exr, png] = writeInstanceMap(outDir, stems[i], B.texels.width, B.texels.height, std::move(V),
+                                             "reference visibility V = 1 - AO of an instance traced against the whole level",
+                                             opt.commandLine, attrs);
+    pngs[i] = png;
+    ExrImage mask;
+    mask.width = B.texels.width, mask.height = B.texels.height;
+    mask.channels = {"Y"};
+    mask.planes = {std::move(hidden)};
+    mask.set("aobake:version", std::string(AOBAKE_VERSION));
+    mask.set("aobake:command", opt.commandLine);
+    mask.set("aobake:content", std::string("hidden texels of the reference: Y = 1 where the texel is in contact with another "
+                                           "instance or enclosed (its V is 0), 0 where visible or not covered"));
+    mask.set("aobake:instance", li.name);
+    mask.set("aobake:contactDistance", float(contact));
+    const fs::path maskFile = outDir / fs::u8path(stems[i] + ".hidden.exr");
+    writeExr(maskFile, mask);
+    instances.push_back({{"name", li.name},
+                         {"block", li.block},
+                         {"map", relativePathString(exr, outDir)},
+                         {"mapPng", relativePathString(png, outDir)},
+                         {"written", true},
+                         {"minV", minV},
+                         {"hidden", relativePathString(maskFile, outDir)},
+                         {"hiddenTexels", nHidden},
+                         {"contactTexels", nContact},
+                         {"enclosedTexels", nEnclosed},
+                         {"rays", r.raysCast},
+                         {"seconds", r.seconds},
+                         {"rmsError", r.rmsError},
+                         {"maxError", r.maxError},
+                         {"cappedTexels", r.cappedTexels}});
+    if (r.cappedTexels && log)
+      log("warning: " + li.name + ": " + std::to_string(r.cappedTexels) + " texels reached --max-samples above the target error");
+  }
+  json m;
+  m["version"] = 1;
+  m["aobake"] = AOBAKE_VERSION;
+  m["layout"] = relativePathString(layoutFile, outDir);
+  m["command"] = opt.commandLine;
+  m["kind"] = "reference";
+  m["distance"] = distanceToJson(D);
+  m["levelOrigin"] = {origin.x, origin.y, origin.z};
+  json bl;
+  for (const auto& b : blocks) bl[b.baked.name] = relativePathString(b.baked.report, outDir);
+  m["blocks"] = bl;
+  m["instances"] = std::move(instances);
+  m["contactFraction"] = opt.contactFraction;
+  m["totals"] = {{"instances", layout.instances.size()}, {"written", layout.instances.size()}, {"rays", rays},
+                 {"hiddenTexels", hiddenTotal}, {"contactTexels", contactTotal}, {"enclosedTexels", enclosedTotal}};
+  m["traceSeconds"] = traceSeconds;
+  m["probeSeconds"] = probeSeconds;
+  m["raysPerSecond"] = traceSeconds > 0 ? double(rays) / traceSeconds : 0.0;
+  std::vector<const BakedBlock*> baked(blocks.size());
+  for (size_t b = 0; b < blocks.size(); ++b) baked[b] = &blocks[b].baked;
+  const json about = {{"maps", "reference"}, {"contactFraction", opt.contactFraction}, {"distance", m["distance"]}};
+  const json files = writeLevelFiles(outDir, layout, baked, pngs, opt.gltf, opt.glb, about, log);
+  for (const auto& [key, value] : files.items()) m[key] = value;
+  m["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  writeTextAtomically(outDir / "manifest.json", m.dump(2) + "\n");
+  return m;
+}
+
+}  // namespace aobake

@@ -1,0 +1,82 @@
+// An AO grid (DESIGN.md 2 and 3.4): the 3D field through which a block casts occlusion on its
+// neighbours. Each grid point stores A, the fraction of the full sphere of directions whose rays hit the
+// block within the ray distance D (no cosine), and d, the unit average occluded direction in block space
+// (zero where A = 0, and at interior points filled from their neighbours: no direction there; a lookup
+// normalizes the weighted sum of the corners' directions, so such corners drop out). Grid points include the box corners: point (i, j, k) sits at
+// min + (i/(nx-1), j/(ny-1), k/(nz-1)) * (max - min) (an axis with one point sits at min).
+// This part has no Embree dependency: engines link it (with the compositor) to read grids at load time.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "bake/runtime/block_mesh.h"
+
+namespace aobake {
+
+// One lookup's result: occlusion A and unit average occluded direction d (zero when unknown).
+struct GridSample {
+  float A = 0.0f;
+  glm::vec3 d{0.0f};
+};
+
+enum class PlaneLookup { Outside, Plane, Facing, NoCornerInFront };
+
+struct AoGrid {
+  glm::ivec3 res{0};            // points along x, y, z (>= 1 each)
+  Box3 bounds;                  // block space, metres
+  float distance = 1.0f;        // the ray distance D it was baked with (INFINITY = unbounded)
+  float Am = 0.0f;              // border occlusion removed by renormalization (DESIGN.md 3.4)
+  int raysPerPoint = 0;
+  bool hasDirection = true;
+  std::vector<float> A;         // res.x*res.y*res.z, index i + nx*(j + ny*k)
+  std::vector<glm::vec3> d;     // same size when hasDirection, else empty
+
+  size_t points() const { return size_t(res.x) * size_t(res.y) * size_t(res.z); }
+  size_t index(int i, int j, int k) const { return size_t(i) + size_t(res.x) * (size_t(j) + size_t(res.y) * size_t(k)); }
+  glm::dvec3 position(int i, int j, int k) const;
+  // Block space to [0,1]^3 over the bounds (the file's aobake:modelToGrid), column-major.
+  glm::dmat4 modelToGrid() const;
+  bool contains(const glm::dvec3& p) const;
+  // Trilinear lookup at block-space point p, as a volume texture with texel centres on the grid points
+  // would filter it: A interpolated, d interpolated then normalized (the thesis's lookup, `plain`).
+  // False (A = 0) outside the box.
+  bool sample(const glm::dvec3& p, float& A, glm::vec3& d) const;
+  // Tangent-plane-aware lookup (`plane`, DESIGN.md 4) for a receiver at block-space point p with unit
+  // normal n (in this grid's block space). `plain` gets sample(p). `plane` gets the trilinear corners
+  // taken at p + offset * n (offset in metres of block space, the point clamped into the box), with no
+  // weight for the corners behind the receiver's tangent plane through p ((corner - p) . n < 0, with a
+  // tolerance of 1e-6 cell) and the others renormalized; A and A*d are interpolated with those weights
+  // (so nearly empty corners do not steer the direction) and d is normalized. Corners behind the plane
+  // carry the neighbour's occlusion of the half-space the receiver cannot see: blending them in draws
+  // dark lines along flush seams and wall feet. Along an axis of one point a corner sits at p.
+  // `owner` (optional, one byte per grid point): 0 where the point lies in no other instance's solid,
+  // else the caller's number (1..255) for the instance it lies in (the compositor finds them, DESIGN.md
+  // 4); corners inside an instance other than `self` (the receiver's number, 0 if it has none) are left
+  // out of both samples, since their values are the inside of a third block
+  // (a wall's grid points under the floor it stands on), not space the receiver sees. When that leaves
+  // no corner, the lookup is made without `owner`.
+  // Returns which case applied; only with Plane is `plane` set:
+  // - Outside: p is outside the box (both samples A = 0);
+  // - Facing: a corner in front of the plane is an interior point of the neighbour (A > 0 with no
+  //   direction: filled, DESIGN.md 3.4): the receiver faces the neighbour's solid nearer than one grid
+  //   cell (a crate 2 cm from a wall), where the corners behind the plane are the only ones that hold
+  //   the occlusion of the side it faces. Use `plain`;
+  // - NoCornerInFront: no corner with weight lies in front of the plane. With p in the box and an offset
+  //   >= 0 this cannot happen (p, or p moved along n, is a weighted mean of the corners with weight, so
+  //   one of them lies on or in front of any plane through p; a zero normal keeps every corner); only a
+  //   negative offset, which the assembly refuses, gets there. Use `plain`: finite, as dark as the
+  //   neighbour is there.
+  PlaneLookup samplePlane(const glm::dvec3& p, const glm::dvec3& n, double offset, GridSample& plane,
+                          GridSample& plain, const uint8_t* owner = nullptr, uint8_t self = 0) const;
+  // The smallest spacing between grid points along an axis with more than one point (metres of block
+  // space; 0 when every axis has one point).
+  double minSpacing() const;
+};
+
+// Grid resolution for a box: `points` along the longest axis, the other axes in proportion (>= 2).
+glm::ivec3 gridResolution(const glm::vec3& size, int points);
+
+}  // namespace aobake

@@ -1,0 +1,317 @@
+// Compositor: see compositor.h.
+#include "bake/runtime/compositor.h"
+
+#include <algorithm>
+#include <cmath>
+
+
+#include <glm/gtc/matrix_inverse.hpp>
+
+#include "bake/runtime/box_index.h"
+#include "bake/runtime/parallel.h"
+#include "bake/runtime/tclip.h"
+
+namespace aobake {
+
+Box3 transformBox(const Box3& b, const glm::dmat4& m) {
+  Box3 out;
+  if (b.empty()) return out;
+  for (int c = 0; c < 8; ++c) {
+    glm::dvec3 p((c & 1) ? b.hi.x : b.lo.x, (c & 2) ? b.hi.y : b.lo.y, (c & 4) ? b.hi.z : b.lo.z);
+    glm::dvec3 w = glm::dvec3(m * glm::dvec4(p, 1.0));
+    // Round outward so float boxes still contain every point computed in double.
+    out.extend(glm::vec3(w));
+    out.lo = glm::min(out.lo, glm::vec3(w) - glm::abs(glm::vec3(w)) * 1e-6f);
+    out.hi = glm::max(out.hi, glm::vec3(w) + glm::abs(glm::vec3(w)) * 1e-6f);
+  }
+  return out;
+}
+
+const char* occlusionModelName(OcclusionModel m) { return m == OcclusionModel::Simple ? "simple" : "cone"; }
+const char* gridLookupName(GridLookup l) { return l == GridLookup::Plain ? "plain" : "plane"; }
+
+namespace {
+
+// One neighbour as seen from a receiver: the relative transform (receiver block space -> neighbour
+// block space) and the matrices that carry normals and directions to world space.
+struct Neighbour {
+  uint32_t instance;
+  const AoGrid* grid;
+  glm::dmat4 toNeighbour;   // inverse(T_j) * T_i
+  glm::dmat3 normalToNeighbour;  // inverse-transpose of its linear part: receiver normals into j's block space
+  glm::dmat3 dirToWorld;    // linear(T_j)
+  double offset;            // plane lookup offset along n, metres of j's block space
+  const uint8_t* owner;     // GridOwners::slot of j's grid points (null: none), and the receiver's slot
+  uint8_t self;
+  double similarity;        // s > 0 when linear(T_j) is s times a rotation (or reflection): then n_w . d_w =
+                            // (linear(T_j)^T n_w / s) . d for a unit d, one product per texel instead of one
+                            // per sample; 0 otherwise (non-uniform scale or shear)
+};
+
+// s when the columns of m are orthogonal and of one length s (to 1e-9), else 0.
+double similarityScale(const glm::dmat3& m) {
+  const double s0 = glm::length(m[0]), s1 = glm::length(m[1]), s2 = glm::length(m[2]);
+  const double s = (s0 + s1 + s2) / 3.0, tol = 1e-9 * s;
+  if (!(s > 0) || std::fabs(s0 - s) > tol || std::fabs(s1 - s) > tol || std::fabs(s2 - s) > tol) return 0.0;
+  if (std::fabs(glm::dot(m[0], m[1])) > tol * s || std::fabs(glm::dot(m[0], m[2])) > tol * s ||
+      std::fabs(glm::dot(m[1], m[2])) > tol * s)
+    return 0.0;
+  return s;
+}
+
+// For every instance with a grid (and directions), which other instance's solid each of its grid points
+// lies in: that instance's nearest grid point is an interior point (filled: A > 0, no direction, DESIGN.md
+// 3.4). Stored compactly, one byte per point (the lookups read it beside A and d): 0 = none, s = the
+// instance list[s - 1]. Only the grid points inside the box of another block's interior points are
+// tested. In parallel over instances; deterministic (the lowest such instance wins). An instance whose
+// grid box holds the interiors of more than 255 others gets no owners (the lookups then use every corner).
+struct GridOwners {
+  std::vector<uint8_t> slot;    // per grid point
+  std::vector<uint32_t> list;   // instance of slot s at list[s - 1], ascending
+  uint8_t slotOf(uint32_t instance) const {
+    auto it = std::lower_bound(list.begin(), list.end(), instance);
+    return it != list.end() && *it == instance ? uint8_t(it - list.begin() + 1) : uint8_t(0);
+  }
+};
+
+std::vector<GridOwners> gridPointOwners(const std::vector<CompositeBlock>& blocks,
+                                        const std::vector<CompositeInstance>& instances,
+                                        const std::vector<Box3>& gridBoxes, const BoxIndex& index,
+                                        const ParallelFor& parallel) {
+  // Per block: the block-space box of its grid's interior points, grown by half a cell (the nearest
+  // grid point of a position within it may be interior).
+  std::vector<Box3> interiorBox(blocks.size());
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    const AoGrid* g = blocks[b].grid;
+    if (!g || !g->hasDirection) continue;
+    for (int k = 0; k < g->res.z; ++k)
+      for (int j = 0; j < g->res.y; ++j)
+        for (int i = 0; i < g->res.x; ++i) {
+          const size_t n = g->index(i, j, k);
+          if (g->A[n] > 0.0f && g->d[n] == glm::vec3(0.0f)) interiorBox[b].extend(glm::vec3(g->position(i, j, k)));
+        }
+    if (!interiorBox[b].empty()) {
+      const glm::vec3 half = 0.5f * g->bounds.size() / glm::max(glm::vec3(g->res - 1), glm::vec3(1.0f));
+      interiorBox[b].lo -= half, interiorBox[b].hi += half;
+    }
+  }
+  std::vector<glm::dmat4> inverse(instances.size());
+  for (size_t i = 0; i < instances.size(); ++i) inverse[i] = glm::inverse(instances[i].transform);
+  std::vector<GridOwners> owners(instances.size());
+  auto ownersOf = [&](size_t j) {
+    const AoGrid* g = blocks[instances[j].block].grid;
+    if (!g || !g->hasDirection || gridBoxes[j].empty()) return;
+    std::vector<uint32_t> owner;  // per grid point: the instance, UINT32_MAX = none
+    for (uint32_t k : index.overlapping(gridBoxes[j])) {
+      const int kb = instances[k].block;
+      const AoGrid* h = blocks[kb].grid;
+      if (k == j || !h || !h->hasDirection || interiorBox[kb].empty()) continue;
+      const glm::dmat4 rel = inverse[k] * instances[j].transform;  // j's block space -> k's
+      // The grid points of j that can lie in k's interior: k's interior box in j's block space.
+      const Box3 box = transformBox(interiorBox[kb], inverse[j] * instances[k].transform);
+      int from[3], to[3];
+      bool none = false;
+      for (int a = 0; a < 3; ++a) {
+        const double lo = double(g->bounds.lo[a]), ext = double(g->bounds.hi[a]) - lo;
+        if (g->res[a] < 2 || !(ext > 0)) {
+          from[a] = to[a] = 0;
+          continue;
+        }
+        const double step = ext / double(g->res[a] - 1);
+        from[a] = std::max(0, int(std::ceil((double(box.lo[a]) - lo) / step)));
+        to[a] = std::min(g->res[a] - 1, int(std::floor((double(box.hi[a]) - lo) / step)));
+        none |= from[a] > to[a];
+      }
+      if (none) continue;
+      if (owner.empty()) owner.assign(g->points(), UINT32_MAX);
+      for (int kk = from[2]; kk <= to[2]; ++kk)
+        for (int jj = from[1]; jj <= to[1]; ++jj)
+          for (int ii = from[0]; ii <= to[0]; ++ii) {
+            const size_t m = g->index(ii, jj, kk);
+            if (owner[m] != UINT32_MAX) continue;  // a lower instance owns it already
+            const glm::dvec3 q = glm::dvec3(rel * glm::dvec4(g->position(ii, jj, kk), 1.0));
+            if (!h->contains(q)) continue;
+            int c[3];
+            for (int a = 0; a < 3; ++a) {
+              const double lo = double(h->bounds.lo[a]), ext = double(h->bounds.hi[a]) - lo;
+              const int r = h->res[a];
+              c[a] = r > 1 && ext > 0 ? std::clamp(int(std::lround((q[a] - lo) / ext * double(r - 1))), 0, r - 1) : 0;
+            }
+            const size_t n = h->index(c[0], c[1], c[2]);
+            if (h->A[n] > 0.0f && h->d[n] == glm::vec3(0.0f)) owner[m] = k;
+          }
+    }
+    if (owner.empty()) return;
+    GridOwners& o = owners[j];
+    for (uint32_t k : owner)
+      if (k != UINT32_MAX) o.list.push_back(k);
+    std::sort(o.list.begin(), o.list.end());
+    o.list.erase(std::unique(o.list.begin(), o.list.end()), o.list.end());
+    if (o.list.size() > 255) {
+      o.list.clear();
+      return;
+    }
+    o.slot.resize(owner.size());
+    for (size_t m = 0; m < owner.size(); ++m) o.slot[m] = owner[m] == UINT32_MAX ? 0 : o.slotOf(owner[m]);
+  };
+  parallelFor(parallel, instances.size(), 1, [&](size_t b, size_t e) {
+    for (size_t j = b; j < e; ++j) ownersOf(j);
+  });
+  return owners;
+}
+
+}  // namespace
+
+void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector<CompositeInstance>& instances,
+                    const CompositeOptions& opt, const std::function<void(InstanceComposite&&)>& sink,
+                    const ProgressFn& progress) {
+  // Per block: the bounds of its surface texels' positions (what a receiver can be hit at).
+  std::vector<Box3> texelBounds(blocks.size());
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    const CompositeBlock& B = blocks[b];
+    const size_t N = size_t(B.width) * B.height;
+    for (size_t t = 0; t < N; ++t)
+      if (B.surface[t]) texelBounds[b].extend(B.position[t]);
+  }
+  // World grid boxes of the instances that cast occlusion.
+  std::vector<Box3> gridBoxes(instances.size());
+  for (size_t i = 0; i < instances.size(); ++i) {
+    const AoGrid* g = blocks[instances[i].block].grid;
+    if (g) gridBoxes[i] = transformBox(g->bounds, instances[i].transform);
+  }
+  BoxIndex index(gridBoxes);
+  const std::vector<GridOwners> owners = opt.lookup == GridLookup::Plane
+                                             ? gridPointOwners(blocks, instances, gridBoxes, index, opt.parallel)
+                                             : std::vector<GridOwners>(instances.size());
+
+  size_t totalTexels = 0;
+  for (const auto& inst : instances) totalTexels += size_t(blocks[inst.block].height);
+  ProgressTracker tracker(progress, "assembly", totalTexels);
+
+  for (size_t i = 0; i < instances.size(); ++i) {
+    const CompositeInstance& inst = instances[i];
+    const CompositeBlock& B = blocks[inst.block];
+    const size_t N = size_t(B.width) * B.height;
+    InstanceComposite out;
+    out.instance = i;
+    out.visibility.assign(B.visibility, B.visibility + N);
+    if (opt.diagnostics) out.facing.assign(N, 0), out.occluders.assign(N, 0);
+
+    std::vector<Neighbour> nbs;
+    if (!texelBounds[inst.block].empty())
+      for (uint32_t j : index.overlapping(transformBox(texelBounds[inst.block], inst.transform))) {
+        if (j == i || gridBoxes[j].empty()) continue;
+        const CompositeInstance& other = instances[j];
+        const AoGrid* g = blocks[other.block].grid;
+        const glm::dmat4 rel = glm::inverse(other.transform) * inst.transform;
+        nbs.push_back({j, g, rel, glm::inverseTranspose(glm::dmat3(rel)), glm::dmat3(other.transform),
+                       opt.lookupOffset * g->minSpacing(), owners[j].slot.empty() ? nullptr : owners[j].slot.data(),
+                       owners[j].slotOf(uint32_t(i)), similarityScale(glm::dmat3(other.transform))});
+      }
+    const glm::dmat3 normalToWorld = glm::inverseTranspose(glm::dmat3(inst.transform));
+    std::vector<uint8_t> reached(nbs.size(), 0);
+    std::vector<uint64_t> rowEvaluations(size_t(B.height), 0), rowFallbacks(size_t(B.height), 0),
+        rowFacing(size_t(B.height), 0);
+    std::vector<uint8_t> rowReached(size_t(B.height) * nbs.size(), 0);
+
+    if (!nbs.empty()) {
+      parallelFor(opt.parallel, size_t(B.height), 4, [&](size_t rowBegin, size_t rowEnd) {
+        for (int y = int(rowBegin); y != int(rowEnd); ++y) {
+          uint64_t evals = 0, fallbacks = 0, facing = 0;
+          for (int x = 0; x < B.width; ++x) {
+            const size_t t = size_t(y) * B.width + x;
+            if (!B.surface[t]) continue;
+            const glm::dvec3 p(B.position[t]);
+            glm::dvec3 nw = normalToWorld * glm::dvec3(B.normal[t]);
+            double nl = glm::length(nw);
+            nw = nl > 0 ? nw / nl : glm::dvec3(0.0);
+            double v = B.visibility[t];
+            for (size_t k = 0; k < nbs.size(); ++k) {
+              const Neighbour& nb = nbs[k];
+              const glm::dvec3 q = glm::dvec3(nb.toNeighbour * glm::dvec4(p, 1.0));
+              // AO_j of a grid sample: T_clip(n_w . d_w, A) (cone), or A (simple, or a grid without d).
+              const bool cone = opt.model == OcclusionModel::Cone && nb.grid->hasDirection;
+              const glm::dvec3 nInJ = nb.similarity > 0 ? glm::transpose(nb.dirToWorld) * nw / nb.similarity : glm::dvec3(0.0);
+              auto cosine = [&](const GridSample& g) {
+                if (nb.similarity > 0) return glm::dot(nInJ, glm::dvec3(g.d));
+                const glm::dvec3 dw = nb.dirToWorld * glm::dvec3(g.d);
+                const double dl = glm::length(dw);
+                return dl > 0 ? glm::dot(nw, dw / dl) : 0.0;
+              };
+              auto occlusion = [&](float A, double c) -> double {
+                if (!(A > 0.0f)) return 0.0;
+                if (!cone) return A;
+                return opt.tclipTable ? tclipTableBilinear(*opt.tclipTable, opt.tclipSize, c, A) : tclip(c, A);
+              };
+              GridSample plain;
+              double ao;
+              if (opt.lookup == GridLookup::Plain) {
+                if (!nb.grid->sample(q, plain.A, plain.d)) continue;
+                ao = occlusion(plain.A, cone ? cosine(plain) : 0.0);
+              } else {
+                // The receiver's normal in j's block space: with a similarity, n_w rotated back (unit).
+                glm::dvec3 nj = nInJ;
+                if (!(nb.similarity > 0)) {
+                  nj = nb.normalToNeighbour * glm::dvec3(B.normal[t]);
+                  const double njl = glm::length(nj);
+                  nj = njl > 0 ? nj / njl : glm::dvec3(0.0);
+                }
+                GridSample plane;
+                const PlaneLookup how = nb.grid->samplePlane(q, nj, nb.offset, plane, plain, nb.owner, nb.self);
+                if (how == PlaneLookup::Outside) continue;
+                const double cPlain = cone ? cosine(plain) : 0.0;
+                if (how == PlaneLookup::Plane) {
+                  // Leaving out the corners behind the plane may only take away occlusion (that of the
+                  // half-space the receiver cannot see): where the corners in front are darker than the
+                  // plain lookup (nearer an occluder the receiver faces, e.g. a table's underside over a
+                  // floor), the plain value is the better estimate. T_clip grows with A and with c, so
+                  // one evaluation decides when both grow or both shrink.
+                  const double cPlane = cone ? cosine(plane) : 0.0;
+                  if (plane.A >= plain.A && cPlane >= cPlain) ao = occlusion(plain.A, cPlain);
+                  else if (plane.A <= plain.A && cPlane <= cPlain) ao = occlusion(plane.A, cPlane);
+                  else ao = std::min(occlusion(plain.A, cPlain), occlusion(plane.A, cPlane));
+                } else {
+                  ao = occlusion(plain.A, cPlain);
+                  if (how == PlaneLookup::Facing) {
+                    ++facing;
+                    if (opt.diagnostics) out.facing[t] = uint8_t(std::min(255, out.facing[t] + 1));
+                  } else {
+                    ++fallbacks;
+                  }
+                }
+              }
+              ++evals;
+              if (ao > 0) {
+                v *= 1.0 - std::min(ao, 1.0);
+                rowReached[size_t(y) * nbs.size() + k] = 1;
+                if (opt.diagnostics) out.occluders[t] = uint8_t(std::min(255, out.occluders[t] + 1));
+              }
+            }
+            out.visibility[t] = float(v);
+          }
+          rowEvaluations[size_t(y)] = evals;
+          rowFallbacks[size_t(y)] = fallbacks;
+          rowFacing[size_t(y)] = facing;
+        }
+        tracker.add(rowEnd - rowBegin);
+      });
+    } else {
+      tracker.add(size_t(B.height));
+    }
+    for (int y = 0; y < B.height; ++y) {
+      out.evaluations += rowEvaluations[size_t(y)];
+      out.planeFallbacks += rowFallbacks[size_t(y)];
+      out.facingLookups += rowFacing[size_t(y)];
+      for (size_t k = 0; k < nbs.size(); ++k) reached[k] |= rowReached[size_t(y) * nbs.size() + k];
+    }
+    for (size_t k = 0; k < nbs.size(); ++k)
+      if (reached[k]) out.neighbours.push_back(nbs[k].instance);
+    for (size_t t = 0; t < N; ++t) {
+      out.changedTexels += out.visibility[t] != B.visibility[t];
+      if (B.covered[t]) out.minV = std::min(out.minV, out.visibility[t]);
+    }
+    sink(std::move(out));
+  }
+}
+
+}  // namespace aobake

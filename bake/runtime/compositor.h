@@ -1,0 +1,96 @@
+// The compositor (DESIGN.md 2 and 4): per-instance AO maps for an assembled level from the blocks' own
+// maps and the neighbours' AO grids. For instance i, texel t (covered and gutter alike) with block-space
+// position p and normal n, and every neighbour j != i whose grid box contains the texel's point:
+//   q = inverse(T_j) * T_i * p               (composed in double precision: levels sit far from the origin)
+//   A_j, d_j = lookup of j's grid at q: `plain` is the thesis's trilinear lookup of A and d
+//              (AoGrid::sample); `plane` (default) also takes the tangent-plane-aware sample
+//              (AoGrid::samplePlane: no weight for the corners behind the receiver's tangent plane,
+//              A and A*d interpolated)
+//   AO_j = T_clip(n_w . d_w, A_j)            (cone; n_w = normalize(inverse-transpose(T_i) n),
+//                                             d_w = normalize(linear(T_j) d_j)), or AO_j = A_j (simple);
+//          with `plane`, AO_j = min(AO_j(plane sample), AO_j(plain sample)): leaving out the corners
+//          behind the plane may only remove occlusion (the half-space the receiver cannot see), never
+//          add the bias of extrapolating from the corners in front; where the receiver faces the
+//          neighbour's solid nearer than one grid cell (a corner in front is an interior point) the
+//          plain sample alone (samplePlane's Facing case)
+//   V_new = V_self * prod_j (1 - AO_j)        (exact only for independent occluders)
+// Candidates come from an AABB tree over the instances' world grid boxes, so the cost grows with
+// texels x nearby neighbours, not with instances squared. Texels run in parallel (the caller's ParallelFor hook, or TBB); every texel's
+// product runs over its neighbours in index order, so results are bit-identical for any thread count.
+// No Embree dependency: an engine can link this (with ao_grid and tclip) to composite at load time.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "bake/runtime/ao_grid.h"
+#include "bake/runtime/parallel.h"
+#include "bake/runtime/progress.h"
+
+namespace aobake {
+
+// A baked block as the compositor reads it (all arrays W*H, row-major, row 0 = top = v 0).
+struct CompositeBlock {
+  int width = 0, height = 0;
+  const float* visibility = nullptr;      // the block's own map V
+  const glm::vec3* position = nullptr;    // block-space texel positions (covered and gutter texels)
+  const glm::vec3* normal = nullptr;      // block-space unit normals
+  const uint8_t* surface = nullptr;       // 1 where the texel holds surface data (covered or gutter)
+  const uint8_t* covered = nullptr;       // 1 where covered (for minV)
+  const AoGrid* grid = nullptr;           // may be null: the block casts nothing on its neighbours
+};
+
+struct CompositeInstance {
+  int block = 0;
+  glm::dmat4 transform{1.0};  // block space -> world
+};
+
+// How a neighbour's grid sample becomes occlusion (DESIGN.md 2): `cone` (the occluded set as a cone
+// about d, clipped by the receiver's tangent plane: T_clip(n.d, A)) or `simple` (A, no direction).
+enum class OcclusionModel { Cone, Simple };
+// How the grid is sampled at a receiver's texel (DESIGN.md 4; see AoGrid::sample and samplePlane).
+enum class GridLookup { Plain, Plane };
+
+const char* occlusionModelName(OcclusionModel m);  // "cone", "simple"
+const char* gridLookupName(GridLookup l);          // "plain", "plane"
+
+struct CompositeOptions {
+  OcclusionModel model = OcclusionModel::Cone;
+  GridLookup lookup = GridLookup::Plane;
+  // Plane lookup: the trilinear weights are taken this far along the receiver's normal, in units of the
+  // neighbour grid's smallest point spacing (0 = at the texel; the tangent plane stays at the texel).
+  double lookupOffset = 0.0;
+  const std::vector<float>* tclipTable = nullptr;  // Cone: bilinear lookups in this table instead of the closed form
+  int tclipSize = 0;
+  bool diagnostics = false;  // fill InstanceComposite::facing and ::occluders per texel
+  ParallelFor parallel;      // the caller's task hook (empty: TBB when built with it, else serial)
+};
+
+struct InstanceComposite {
+  size_t instance = 0;
+  std::vector<float> visibility;   // W*H: the composited map (equal to the block's where nothing reached)
+  std::vector<uint32_t> neighbours;  // instances whose grid changed at least one texel, ascending
+  size_t changedTexels = 0;        // texels whose value differs from the block's own map
+  float minV = 1.0f;               // over covered texels
+  uint64_t evaluations = 0;        // texel-neighbour evaluations (texel inside a neighbour's grid box)
+  uint64_t facingLookups = 0;      // plane lookups in the Facing case (plain sample used)
+  uint64_t planeFallbacks = 0;     // plane lookups with no corner in front of the plane (plain sample used)
+  // With CompositeOptions::diagnostics, per texel (W*H, counts saturate at 255): the neighbours whose
+  // lookup was in the Facing case (the receiver within one grid cell of that neighbour's solid), and the
+  // neighbours that occluded it (AO_j > 0).
+  std::vector<uint8_t> facing, occluders;
+};
+
+// World-space box of a block-space box under a transform.
+Box3 transformBox(const Box3& b, const glm::dmat4& m);
+
+// Composites every instance in index order, calling `sink` with each result (then dropped, so memory
+// stays at one map). Throws InterruptedError.
+void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector<CompositeInstance>& instances,
+                    const CompositeOptions& opt, const std::function<void(InstanceComposite&&)>& sink,
+                    const ProgressFn& progress = {});
+
+}  // namespace aobake

@@ -1,0 +1,102 @@
+#include "bake/trace/ray_scene.h"
+
+#include <mutex>
+
+#include "bake/runtime/errors.h"
+
+namespace aobake {
+namespace {
+
+std::mutex gEmbreeMutex;
+std::string gEmbreeError;
+
+void onEmbreeError(void*, RTCError code, const char* str) {
+  std::lock_guard<std::mutex> lock(gEmbreeMutex);
+  if (gEmbreeError.empty()) gEmbreeError = "Embree error " + std::to_string(int(code)) + ": " + (str ? str : "");
+}
+
+// Back faces of single-sided triangles do not stop the ray (--ignore-backfaces). The ray arrives in
+// the space of the geometry (instance space in a level scene), the same space as the stored normals.
+void backfaceFilter(const RTCFilterFunctionNArguments* args) {
+  const auto* scene = static_cast<const BlockScene*>(args->geometryUserPtr);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] != -1) continue;
+    unsigned prim = RTCHitN_primID(args->hit, args->N, i);
+    glm::vec3 dir(RTCRayN_dir_x(args->ray, args->N, i), RTCRayN_dir_y(args->ray, args->N, i),
+                  RTCRayN_dir_z(args->ray, args->N, i));
+    if (scene->isBackface(prim, dir)) args->valid[i] = 0;
+  }
+}
+
+}  // namespace
+
+RTCDevice embreeDevice() {
+  static RTCDevice device = [] {
+    RTCDevice d = rtcNewDevice(nullptr);
+    if (!d) throw Error(ExitCode::Failure, "cannot create the Embree device (error " +
+                                               std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
+    rtcSetDeviceErrorFunction(d, &onEmbreeError, nullptr);
+    return d;
+  }();
+  return device;
+}
+
+void checkEmbree(const char* what) {
+  std::lock_guard<std::mutex> lock(gEmbreeMutex);
+  if (!gEmbreeError.empty()) {
+    std::string e = std::move(gEmbreeError);
+    gEmbreeError.clear();
+    throw Error(ExitCode::Failure, std::string(what) + ": " + e);
+  }
+}
+
+BlockScene::BlockScene(const BlockMesh& mesh, bool ignoreBackfaces) {
+  RTCDevice dev = embreeDevice();
+  scene_ = rtcNewScene(dev);
+  // Robust traversal: without it rays slip through where two faces meet at a concave corner (a texel in
+  // the corner of a closed box saw 1 of its 256 rays escape, MapBake.FloorOfAClosedBoxIsFullyOccluded;
+  // against watertight meshes, 0.15-5 % of rays aimed exactly at edges escaped, none of 6 M random ones). It costs about 12 % of the rays/s,
+  // which the bakes' ray streams more than win back (docs/benchmarks.md). Embree's default build quality:
+  // the high-quality build traced no faster here.
+  rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
+  const size_t nt = mesh.triangles.size();
+  normals_.resize(nt);
+  doubleSided_.resize(nt);
+  RTCGeometry geom = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
+  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                         3 * sizeof(float), mesh.positions.size()));
+  auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                            3 * sizeof(unsigned), nt));
+  checkEmbree("creating the block's Embree geometry");
+  for (size_t i = 0; i < mesh.positions.size(); ++i) {
+    vb[3 * i] = mesh.positions[i].x, vb[3 * i + 1] = mesh.positions[i].y, vb[3 * i + 2] = mesh.positions[i].z;
+  }
+  for (size_t t = 0; t < nt; ++t) {
+    const auto& tri = mesh.triangles[t];
+    ib[3 * t] = tri.x, ib[3 * t + 1] = tri.y, ib[3 * t + 2] = tri.z;
+    glm::vec3 a = mesh.positions[tri.x], b = mesh.positions[tri.y], c = mesh.positions[tri.z];
+    glm::dvec3 n = glm::cross(glm::dvec3(b) - glm::dvec3(a), glm::dvec3(c) - glm::dvec3(a));
+    double len = glm::length(n);
+    normals_[t] = len > 0 ? glm::vec3(n / len) : glm::vec3(0, 0, 1);
+    doubleSided_[t] = mesh.doubleSided(t) ? 1 : 0;
+    bounds_.extend(a), bounds_.extend(b), bounds_.extend(c);
+  }
+  if (ignoreBackfaces) {
+    rtcSetGeometryUserData(geom, this);
+    rtcSetGeometryIntersectFilterFunction(geom, &backfaceFilter);
+    rtcSetGeometryOccludedFilterFunction(geom, &backfaceFilter);
+  }
+  rtcCommitGeometry(geom);
+  rtcAttachGeometry(scene_, geom);
+  rtcReleaseGeometry(geom);
+  rtcCommitScene(scene_);
+  checkEmbree("building the block's Embree scene");
+  float s = bounds_.maxExtent();
+  scale_ = s > 0 && std::isfinite(s) ? s : 1e-30f;
+}
+
+BlockScene::~BlockScene() {
+  if (scene_) rtcReleaseScene(scene_);
+}
+
+}  // namespace aobake
