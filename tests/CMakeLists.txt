@@ -43,4 +43,12 @@ if(AOBAKE_BENCHMARKS)
   aobake_bench(bench_grid_bake)
   aobake_bench(bench_assemble)
   aobake_bench(bench_unwrap)
+  aobake_bench(bench_runtime)
+  target_compile_definitions(bench_runtime PRIVATE AOBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# The installed run-time library, its CMake package and pkg-config file, and the samples/embed examples
+# built out of tree against it (bit-identical maps to `aobake assemble`, incremental update after a move).
+add_test(NAME RuntimeInstall.ExamplesMatchAssemble
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_install.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} $<TARGET_FILE:aobake>)
+set_tests_properties(RuntimeInstall.ExamplesMatchAssemble PROPERTIES TIMEOUT 600)

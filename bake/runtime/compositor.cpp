@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 
 #include <glm/gtc/matrix_inverse.hpp>
@@ -184,11 +185,21 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
                                              ? gridPointOwners(blocks, instances, gridBoxes, index, opt.parallel)
                                              : std::vector<GridOwners>(instances.size());
 
+  std::vector<size_t> order;
+  if (opt.only) {
+    order = *opt.only;
+    std::sort(order.begin(), order.end());
+    order.erase(std::unique(order.begin(), order.end()), order.end());
+    if (!order.empty() && order.back() >= instances.size()) throw std::out_of_range("compositeLevel: instance out of range");
+  } else {
+    order.resize(instances.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  }
   size_t totalTexels = 0;
-  for (const auto& inst : instances) totalTexels += size_t(blocks[inst.block].height);
+  for (size_t i : order) totalTexels += size_t(blocks[instances[i].block].height);
   ProgressTracker tracker(progress, "assembly", totalTexels);
 
-  for (size_t i = 0; i < instances.size(); ++i) {
+  for (size_t i : order) {
     const CompositeInstance& inst = instances[i];
     const CompositeBlock& B = blocks[inst.block];
     const size_t N = size_t(B.width) * B.height;

@@ -67,6 +67,9 @@ struct CompositeOptions {
   int tclipSize = 0;
   bool diagnostics = false;  // fill InstanceComposite::facing and ::occluders per texel
   ParallelFor parallel;      // the caller's task hook (empty: TBB when built with it, else serial)
+  // Composite only these instances (any order; results come in ascending order). Null: all of them.
+  // Each one's result is the same as in a whole-level run: neighbours always come from every instance.
+  const std::vector<size_t>* only = nullptr;
 };
 
 struct InstanceComposite {
@@ -87,7 +90,7 @@ struct InstanceComposite {
 // World-space box of a block-space box under a transform.
 Box3 transformBox(const Box3& b, const glm::dmat4& m);
 
-// Composites every instance in index order, calling `sink` with each result (then dropped, so memory
+// Composites every instance (or CompositeOptions::only) in index order, calling `sink` with each result (then dropped, so memory
 // stays at one map). Throws InterruptedError.
 void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector<CompositeInstance>& instances,
                     const CompositeOptions& opt, const std::function<void(InstanceComposite&&)>& sink,

@@ -1,0 +1,63 @@
+// Benchmark: the run-time library (aobake::Runtime, what the C API wraps) on the sample dungeon. Bakes
+// the sample kit small (128 x 128, 64 samples, 32-point grids), loads samples/layouts/dungeon.json's
+// instances, and prints per model (cone, simple; plane lookup) the seconds to composite every instance
+// and the texel-neighbour evaluations per second; then moves one floor tile by 1 cm and prints how many
+// maps the change marks and the seconds to recomposite them against compositing everything.
+//   bench_runtime
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "bake/pipeline/block_bake.h"
+#include "bake/runtime/layout.h"
+#include "bake/runtime/runtime.h"
+#include "mesh_builders.h"
+
+namespace fs = std::filesystem;
+using namespace aobake;
+
+namespace {
+double seconds(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+int main() {
+  const fs::path src = AOBAKE_SOURCE_DIR, d = test::scratchDir("bench-runtime");
+  BakeOptions o;
+  o.resolution = 128, o.samples = 64, o.distance = 1.0f, o.gridPoints = 32;
+  const Layout layout = readLayout(src / "samples" / "layouts" / "dungeon.json");
+  Runtime rt;
+  std::vector<int> blockOf;
+  for (const std::string& b : layout.blockNames) {
+    bakeBlockFile(src / "samples" / "kit" / (b + ".glb"), d, o);
+    blockOf.push_back(rt.loadBlock(d / (b + ".bake.json"), b));
+  }
+  std::vector<int> ids;
+  for (const LayoutInstance& li : layout.instances) ids.push_back(rt.addInstance(blockOf[size_t(li.blockIndex)], li.transform, li.name));
+  std::printf("sample dungeon: %zu instances of %zu blocks, maps %d x %d, 32-point grids\n", ids.size(), blockOf.size(),
+              o.resolution, o.resolution);
+  std::printf("%8s %8s %12s %14s %14s\n", "model", "lookup", "seconds", "evaluations", "evaluations/s");
+  double allSeconds = 0;
+  for (OcclusionModel m : {OcclusionModel::Cone, OcclusionModel::Simple}) {
+    rt.options.model = m;
+    uint64_t evals = 0;
+    auto t0 = std::chrono::steady_clock::now();
+    rt.composite(ids, [&](const Runtime::Result& r) { evals += r.evaluations; });
+    const double s = seconds(t0);
+    if (m == OcclusionModel::Cone) allSeconds = s;
+    std::printf("%8s %8s %12.3f %14.4g %14.4g\n", occlusionModelName(m), "plane", s, double(evals), double(evals) / s);
+  }
+  rt.options.model = OcclusionModel::Cone;
+  const int moved = rt.findInstance("floor-0-0-0");
+  glm::dmat4 m = rt.instanceTransform(moved);
+  m[3][1] += 0.01;
+  rt.moveInstance(moved, m);
+  const std::vector<int> dirty = rt.dirty();
+  auto t0 = std::chrono::steady_clock::now();
+  rt.composite(dirty, [](const Runtime::Result&) {});
+  const double s = seconds(t0);
+  std::printf("moving floor-0-0-0 by 1 cm marks %zu of %zu maps: recomposited in %.3f s (everything: %.3f s, %.1fx)\n",
+              dirty.size(), ids.size(), s, allSeconds, allSeconds / s);
+  return 0;
+}
