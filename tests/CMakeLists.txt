@@ -32,6 +32,7 @@ aobake_test(test_unwrap)
 aobake_test(test_preview)
 aobake_test(test_malformed)
 aobake_test(test_seams)
+aobake_test(test_runtime)
 
 # Benchmarks: print figures, not run by ctest.
 if(AOBAKE_BENCHMARKS)

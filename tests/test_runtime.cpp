@@ -1,0 +1,187 @@
+// The run-time library through its C API (aobake_runtime.h): errors as status codes with messages,
+// blocks from files and from memory giving the same maps, a caller's task hook giving the same maps as
+// the default loop, and incremental dirty marks after moves and removals.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "bake/pipeline/block_bake.h"
+#include "bake/runtime/aobake_runtime.h"
+#include "bake/runtime/runtime.h"
+#include "formats/gltf_writer.h"
+#include "mesh_builders.h"
+
+namespace fs = std::filesystem;
+using namespace aobake;
+using namespace aobake::test;
+
+namespace {
+
+struct Kit {
+  fs::path dir;
+};
+
+const Kit& kit() {
+  static Kit k = [] {
+    Kit out;
+    out.dir = scratchDir("runtime-kit");
+    BlockMesh floor, wall;
+    addQuad(floor, {-2, 0, -2}, {0, 0, 4}, {4, 0, 0}, {0, 0, 1, 1});
+    addBox(wall, {-2, 0, -0.1f}, {2, 2, 0.1f}, false);
+    writeGlb(out.dir / "floor.glb", floor);
+    writeGlb(out.dir / "wall.glb", wall);
+    BakeOptions o;
+    o.resolution = 32, o.samples = 16, o.distance = 1.0f, o.gridPoints = 16, o.gridSamples = 256;
+    bakeBlockFile(out.dir / "floor.glb", out.dir, o);
+    bakeBlockFile(out.dir / "wall.glb", out.dir, o);
+    return out;
+  }();
+  return k;
+}
+
+std::array<double, 16> translation(double x, double y, double z) {
+  return {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, x, y, z, 1};
+}
+
+std::vector<float> composite(aobake_runtime* rt, int instance) {
+  int block = -1, w = 0, h = 0;
+  EXPECT_EQ(aobake_runtime_instance_block(rt, instance, &block), AOBAKE_OK);
+  EXPECT_EQ(aobake_runtime_block_size(rt, block, &w, &h), AOBAKE_OK);
+  std::vector<float> v(size_t(w) * size_t(h), -1.0f);
+  float* out = v.data();
+  EXPECT_EQ(aobake_runtime_composite(rt, &instance, 1, &out), AOBAKE_OK) << aobake_runtime_last_error(rt);
+  return v;
+}
+
+std::vector<int> dirty(aobake_runtime* rt) {
+  size_t n = 0;
+  EXPECT_EQ(aobake_runtime_dirty(rt, nullptr, 0, &n), AOBAKE_OK);
+  std::vector<int> ids(n);
+  EXPECT_EQ(aobake_runtime_dirty(rt, ids.data(), n, &n), AOBAKE_OK);
+  return ids;
+}
+
+// A floor with a wall at its edge; returns the runtime and sets the ids.
+aobake_runtime* level(int& floor, int& wall) {
+  aobake_runtime* rt = nullptr;
+  EXPECT_EQ(aobake_runtime_create(&rt), AOBAKE_OK);
+  int fb = -1, wb = -1;
+  EXPECT_EQ(aobake_runtime_load_block(rt, (kit().dir / "floor.bake.json").c_str(), nullptr, &fb), AOBAKE_OK)
+      << aobake_runtime_last_error(rt);
+  EXPECT_EQ(aobake_runtime_load_block(rt, (kit().dir / "wall.bake.json").c_str(), nullptr, &wb), AOBAKE_OK);
+  EXPECT_EQ(aobake_runtime_add_instance(rt, fb, translation(0, 0, 0).data(), "floor", &floor), AOBAKE_OK);
+  EXPECT_EQ(aobake_runtime_add_instance(rt, wb, translation(0, 0, -2.1).data(), "wall", &wall), AOBAKE_OK);
+  return rt;
+}
+
+}  // namespace
+
+TEST(RuntimeC, ErrorsAreStatusesWithMessages) {
+  EXPECT_EQ(aobake_runtime_create(nullptr), AOBAKE_ERROR_ARGUMENT);
+  EXPECT_EQ(aobake_runtime_set_model(nullptr, AOBAKE_MODEL_CONE), AOBAKE_ERROR_ARGUMENT);
+  aobake_runtime* rt = nullptr;
+  ASSERT_EQ(aobake_runtime_create(&rt), AOBAKE_OK);
+  EXPECT_STREQ(aobake_runtime_last_error(rt), "");
+  size_t n = 7;
+  EXPECT_EQ(aobake_runtime_load_layout(rt, "/nonexistent/level.json", nullptr, 0, &n), AOBAKE_ERROR_INPUT);
+  EXPECT_NE(std::string(aobake_runtime_last_error(rt)).find("/nonexistent/level.json"), std::string::npos)
+      << aobake_runtime_last_error(rt);
+  EXPECT_EQ(aobake_runtime_move_instance(rt, 3, translation(0, 0, 0).data()), AOBAKE_ERROR_ARGUMENT);
+  EXPECT_NE(std::string(aobake_runtime_last_error(rt)).find("no instance 3"), std::string::npos);
+  EXPECT_EQ(aobake_runtime_set_lookup(rt, AOBAKE_LOOKUP_PLANE, 2.0), AOBAKE_ERROR_ARGUMENT);
+  EXPECT_EQ(aobake_runtime_add_instance(rt, 0, translation(0, 0, 0).data(), nullptr, nullptr), AOBAKE_ERROR_ARGUMENT);
+  int b = -1;
+  ASSERT_EQ(aobake_runtime_load_block(rt, (kit().dir / "floor.bake.json").c_str(), nullptr, &b), AOBAKE_OK);
+  const double singular[16] = {0};
+  EXPECT_EQ(aobake_runtime_add_instance(rt, b, singular, nullptr, nullptr), AOBAKE_ERROR_INPUT);
+  EXPECT_NE(std::string(aobake_runtime_last_error(rt)).find("not finite and invertible"), std::string::npos);
+  aobake_block_desc d{};
+  d.name = "empty";
+  EXPECT_EQ(aobake_runtime_add_block(rt, &d, nullptr), AOBAKE_ERROR_INPUT);
+  EXPECT_NE(std::string(aobake_runtime_last_error(rt)).find("block \"empty\""), std::string::npos);
+  aobake_runtime_destroy(rt);
+  aobake_runtime_destroy(nullptr);
+}
+
+TEST(RuntimeC, WallDarkensTheFloorAndTaskHookGivesTheSameMap) {
+  int floor = -1, wall = -1;
+  aobake_runtime* rt = level(floor, wall);
+  const std::vector<float> v = composite(rt, floor);
+  float minV = 1.0f;
+  for (float x : v) minV = std::min(minV, x);
+  EXPECT_LT(minV, 0.7f);  // the floor at the wall's foot: V about 1/2 there
+  EXPECT_GT(minV, 0.3f);
+  // A serial hook that counts its calls: the same floats as the default (TBB) loop.
+  static std::atomic<int> calls{0};
+  auto hook = [](void*, size_t n, size_t grain, aobake_range_fn body, void* ctx) {
+    ++calls;
+    for (size_t b = 0; b < n; b += grain) body(ctx, b, std::min(n, b + grain));
+  };
+  ASSERT_EQ(aobake_runtime_set_task_hook(rt, hook, nullptr), AOBAKE_OK);
+  const std::vector<float> h = composite(rt, floor);
+  EXPECT_GT(calls.load(), 0);
+  EXPECT_EQ(std::memcmp(v.data(), h.data(), v.size() * sizeof(float)), 0);
+  aobake_runtime_destroy(rt);
+}
+
+TEST(RuntimeC, BlockFromMemoryGivesTheSameMapAsFromFiles) {
+  int floor = -1, wall = -1;
+  aobake_runtime* rt = level(floor, wall);
+  const std::vector<float> fromFiles = composite(rt, floor);
+  // The wall block handed in as arrays (read back through the C++ side of the same files).
+  Runtime cpp;
+  const BakedBlock& B = cpp.block(cpp.loadBlock(kit().dir / "wall.bake.json"));
+  std::vector<float> pos, nrm, gd;
+  for (size_t t = 0; t < B.position.size(); ++t)
+    for (int a = 0; a < 3; ++a) pos.push_back(B.position[t][a]), nrm.push_back(B.normal[t][a]);
+  for (const glm::vec3& d : B.grid.d)
+    for (int a = 0; a < 3; ++a) gd.push_back(d[a]);
+  aobake_block_desc d{};
+  d.name = "wall-from-memory";
+  d.width = B.width, d.height = B.height;
+  d.visibility = B.visibility.data(), d.position = pos.data(), d.normal = nrm.data();
+  d.covered = B.covered.data(), d.surface = B.surface.data(), d.distance = B.distance;
+  for (int a = 0; a < 3; ++a) d.grid_res[a] = B.grid.res[a], d.grid_min[a] = B.grid.bounds.lo[a], d.grid_max[a] = B.grid.bounds.hi[a];
+  d.grid_A = B.grid.A.data(), d.grid_d = gd.data();
+  int mb = -1, mi = -1;
+  ASSERT_EQ(aobake_runtime_add_block(rt, &d, &mb), AOBAKE_OK) << aobake_runtime_last_error(rt);
+  ASSERT_EQ(aobake_runtime_remove_instance(rt, wall), AOBAKE_OK);
+  ASSERT_EQ(aobake_runtime_add_instance(rt, mb, translation(0, 0, -2.1).data(), "wall2", &mi), AOBAKE_OK);
+  const std::vector<float> fromMemory = composite(rt, floor);
+  EXPECT_EQ(std::memcmp(fromFiles.data(), fromMemory.data(), fromFiles.size() * sizeof(float)), 0);
+  aobake_runtime_destroy(rt);
+}
+
+TEST(RuntimeC, MovesAndRemovalsMarkExactlyWhatTheyReach) {
+  int floor = -1, wall = -1;
+  aobake_runtime* rt = level(floor, wall);
+  EXPECT_EQ(dirty(rt), (std::vector<int>{floor, wall}));
+  size_t n = 0;
+  ASSERT_EQ(aobake_runtime_composite_dirty(rt, [](void*, int, const float*, int, int) {}, nullptr, &n), AOBAKE_OK);
+  EXPECT_EQ(n, 2u);
+  EXPECT_TRUE(dirty(rt).empty());
+  const std::vector<float> near = composite(rt, floor);
+  // Far away: both maps change (the wall's leaves the floor, the wall itself moved).
+  ASSERT_EQ(aobake_runtime_move_instance(rt, wall, translation(1000, 0, 0).data()), AOBAKE_OK);
+  EXPECT_EQ(dirty(rt), (std::vector<int>{floor, wall}));
+  const std::vector<float> alone = composite(rt, floor);
+  EXPECT_EQ(dirty(rt), (std::vector<int>{wall}));
+  for (float x : alone) EXPECT_FLOAT_EQ(x, 1.0f);  // a plane alone is unoccluded
+  // Moving it further away reaches nobody but itself.
+  ASSERT_EQ(aobake_runtime_composite_dirty(rt, [](void*, int, const float*, int, int) {}, nullptr, nullptr), AOBAKE_OK);
+  ASSERT_EQ(aobake_runtime_move_instance(rt, wall, translation(2000, 0, 0).data()), AOBAKE_OK);
+  EXPECT_EQ(dirty(rt), (std::vector<int>{wall}));
+  // Back: the floor's map is the first one again, bit for bit.
+  ASSERT_EQ(aobake_runtime_move_instance(rt, wall, translation(0, 0, -2.1).data()), AOBAKE_OK);
+  const std::vector<float> back = composite(rt, floor);
+  EXPECT_EQ(std::memcmp(near.data(), back.data(), near.size() * sizeof(float)), 0);
+  // Removing the wall marks the floor; the wall's id is gone.
+  ASSERT_EQ(aobake_runtime_remove_instance(rt, wall), AOBAKE_OK);
+  EXPECT_EQ(dirty(rt), (std::vector<int>{floor}));
+  int b = -1;
+  EXPECT_EQ(aobake_runtime_instance_block(rt, wall, &b), AOBAKE_ERROR_ARGUMENT);
+  aobake_runtime_destroy(rt);
+}
