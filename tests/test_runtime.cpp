@@ -10,6 +10,7 @@
 
 #include "bake/pipeline/block_bake.h"
 #include "bake/runtime/aobake_runtime.h"
+#include "bake/runtime/aobake_runtime.hpp"
 #include "bake/runtime/runtime.h"
 #include "formats/gltf_writer.h"
 #include "mesh_builders.h"
@@ -20,26 +21,23 @@ using namespace aobake::test;
 
 namespace {
 
-struct Kit {
-  fs::path dir;
-};
-
-const Kit& kit() {
-  static Kit k = [] {
-    Kit out;
-    out.dir = scratchDir("runtime-kit");
+// A floor and a wall, baked small into a folder of the running test's own (ctest runs each test as
+// its own process, in parallel).
+const fs::path& kit() {
+  static const fs::path dir = [] {
+    const fs::path d = scratchDir(std::string("runtime-") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     BlockMesh floor, wall;
     addQuad(floor, {-2, 0, -2}, {0, 0, 4}, {4, 0, 0}, {0, 0, 1, 1});
     addBox(wall, {-2, 0, -0.1f}, {2, 2, 0.1f}, false);
-    writeGlb(out.dir / "floor.glb", floor);
-    writeGlb(out.dir / "wall.glb", wall);
+    writeGlb(d / "floor.glb", floor);
+    writeGlb(d / "wall.glb", wall);
     BakeOptions o;
     o.resolution = 32, o.samples = 16, o.distance = 1.0f, o.gridPoints = 16, o.gridSamples = 256;
-    bakeBlockFile(out.dir / "floor.glb", out.dir, o);
-    bakeBlockFile(out.dir / "wall.glb", out.dir, o);
-    return out;
+    bakeBlockFile(d / "floor.glb", d, o);
+    bakeBlockFile(d / "wall.glb", d, o);
+    return d;
   }();
-  return k;
+  return dir;
 }
 
 std::array<double, 16> translation(double x, double y, double z) {
@@ -69,9 +67,9 @@ aobake_runtime* level(int& floor, int& wall) {
   aobake_runtime* rt = nullptr;
   EXPECT_EQ(aobake_runtime_create(&rt), AOBAKE_OK);
   int fb = -1, wb = -1;
-  EXPECT_EQ(aobake_runtime_load_block(rt, (kit().dir / "floor.bake.json").c_str(), nullptr, &fb), AOBAKE_OK)
+  EXPECT_EQ(aobake_runtime_load_block(rt, (kit() / "floor.bake.json").c_str(), nullptr, &fb), AOBAKE_OK)
       << aobake_runtime_last_error(rt);
-  EXPECT_EQ(aobake_runtime_load_block(rt, (kit().dir / "wall.bake.json").c_str(), nullptr, &wb), AOBAKE_OK);
+  EXPECT_EQ(aobake_runtime_load_block(rt, (kit() / "wall.bake.json").c_str(), nullptr, &wb), AOBAKE_OK);
   EXPECT_EQ(aobake_runtime_add_instance(rt, fb, translation(0, 0, 0).data(), "floor", &floor), AOBAKE_OK);
   EXPECT_EQ(aobake_runtime_add_instance(rt, wb, translation(0, 0, -2.1).data(), "wall", &wall), AOBAKE_OK);
   return rt;
@@ -94,10 +92,11 @@ TEST(RuntimeC, ErrorsAreStatusesWithMessages) {
   EXPECT_EQ(aobake_runtime_set_lookup(rt, AOBAKE_LOOKUP_PLANE, 2.0), AOBAKE_ERROR_ARGUMENT);
   EXPECT_EQ(aobake_runtime_add_instance(rt, 0, translation(0, 0, 0).data(), nullptr, nullptr), AOBAKE_ERROR_ARGUMENT);
   int b = -1;
-  ASSERT_EQ(aobake_runtime_load_block(rt, (kit().dir / "floor.bake.json").c_str(), nullptr, &b), AOBAKE_OK);
-  const double singular[16] = {0};
-  EXPECT_EQ(aobake_runtime_add_instance(rt, b, singular, nullptr, nullptr), AOBAKE_ERROR_INPUT);
-  EXPECT_NE(std::string(aobake_runtime_last_error(rt)).find("not finite and invertible"), std::string::npos);
+  ASSERT_EQ(aobake_runtime_load_block(rt, (kit() / "floor.bake.json").c_str(), nullptr, &b), AOBAKE_OK);
+  double flat[16] = {1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};  // y squashed to 0
+  EXPECT_EQ(aobake_runtime_add_instance(rt, b, flat, nullptr, nullptr), AOBAKE_ERROR_INPUT);
+  EXPECT_NE(std::string(aobake_runtime_last_error(rt)).find("the transform is singular"), std::string::npos)
+      << aobake_runtime_last_error(rt);
   aobake_block_desc d{};
   d.name = "empty";
   EXPECT_EQ(aobake_runtime_add_block(rt, &d, nullptr), AOBAKE_ERROR_INPUT);
@@ -112,8 +111,11 @@ TEST(RuntimeC, WallDarkensTheFloorAndTaskHookGivesTheSameMap) {
   const std::vector<float> v = composite(rt, floor);
   float minV = 1.0f;
   for (float x : v) minV = std::min(minV, x);
-  EXPECT_LT(minV, 0.7f);  // the floor at the wall's foot: V about 1/2 there
-  EXPECT_GT(minV, 0.3f);
+  // The floor texel nearest the wall (6.25 cm from its face): V = 0.540 by quadrature of the 4 x 2 m wall
+  // within D = 1. Measured 0.486: the cone's known over-darkening at a wall's foot (+0.04 at the exact
+  // point, analysis/angular_models.py) plus the 256-ray grid's noise (standard error of A 0.027).
+  std::printf("floor by the wall: min V %.4f (quadrature 0.540)\n", minV);
+  EXPECT_NEAR(minV, 0.540, 0.07);
   // A serial hook that counts its calls: the same floats as the default (TBB) loop.
   static std::atomic<int> calls{0};
   auto hook = [](void*, size_t n, size_t grain, aobake_range_fn body, void* ctx) {
@@ -123,6 +125,11 @@ TEST(RuntimeC, WallDarkensTheFloorAndTaskHookGivesTheSameMap) {
   ASSERT_EQ(aobake_runtime_set_task_hook(rt, hook, nullptr), AOBAKE_OK);
   const std::vector<float> h = composite(rt, floor);
   EXPECT_GT(calls.load(), 0);
+  const int twice[2] = {floor, floor};
+  std::vector<float> scratch(v.size());
+  float* outs[2] = {scratch.data(), scratch.data()};
+  EXPECT_EQ(aobake_runtime_composite(rt, twice, 2, outs), AOBAKE_ERROR_ARGUMENT);
+  EXPECT_NE(std::string(aobake_runtime_last_error(rt)).find("listed twice"), std::string::npos);
   EXPECT_EQ(std::memcmp(v.data(), h.data(), v.size() * sizeof(float)), 0);
   aobake_runtime_destroy(rt);
 }
@@ -133,7 +140,7 @@ TEST(RuntimeC, BlockFromMemoryGivesTheSameMapAsFromFiles) {
   const std::vector<float> fromFiles = composite(rt, floor);
   // The wall block handed in as arrays (read back through the C++ side of the same files).
   Runtime cpp;
-  const BakedBlock& B = cpp.block(cpp.loadBlock(kit().dir / "wall.bake.json"));
+  const BakedBlock& B = cpp.block(cpp.loadBlock(kit() / "wall.bake.json"));
   std::vector<float> pos, nrm, gd;
   for (size_t t = 0; t < B.position.size(); ++t)
     for (int a = 0; a < 3; ++a) pos.push_back(B.position[t][a]), nrm.push_back(B.normal[t][a]);
@@ -184,4 +191,29 @@ TEST(RuntimeC, MovesAndRemovalsMarkExactlyWhatTheyReach) {
   int b = -1;
   EXPECT_EQ(aobake_runtime_instance_block(rt, wall, &b), AOBAKE_ERROR_ARGUMENT);
   aobake_runtime_destroy(rt);
+}
+
+TEST(RuntimeCpp, LevelWrapsTheCApi) {
+  aobake::Level level;
+  const int fb = level.loadBlock((kit() / "floor.bake.json").string());
+  const int wb = level.loadBlock((kit() / "wall.bake.json").string());
+  const int f = level.addInstance(fb, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}, "floor");
+  level.addInstance(wb, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, -2.1, 1});
+  EXPECT_EQ(level.instanceName(1), "wall-1");
+  std::vector<float> floorMap;
+  auto keep = [&](int id, const float* v, int w, int h) {
+    if (id == f) floorMap.assign(v, v + size_t(w) * size_t(h));
+  };
+  EXPECT_EQ(level.compositeDirty(keep), 2u);  // an lvalue callable
+  EXPECT_TRUE(level.dirty().empty());
+  const std::vector<float> again = level.composite(f);
+  ASSERT_EQ(again.size(), floorMap.size());
+  EXPECT_EQ(std::memcmp(again.data(), floorMap.data(), again.size() * sizeof(float)), 0);
+  try {
+    level.moveInstance(7, {});
+    ADD_FAILURE() << "no exception";
+  } catch (const aobake::runtime_error& e) {
+    EXPECT_EQ(e.status(), AOBAKE_ERROR_ARGUMENT);
+    EXPECT_NE(std::string(e.what()).find("no instance 7"), std::string::npos);
+  }
 }

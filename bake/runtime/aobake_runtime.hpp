@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -106,8 +107,9 @@ class Level {
   template <class F>
   size_t compositeDirty(F&& f) {
     size_t n = 0;
+    using Fn = std::remove_reference_t<F>;
     check(aobake_runtime_composite_dirty(
-        rt_, [](void* u, int i, const float* v, int w, int h) { (*static_cast<F*>(u))(i, v, w, h); }, &f, &n));
+        rt_, [](void* u, int i, const float* v, int w, int h) { (*static_cast<Fn*>(u))(i, v, w, h); }, &f, &n));
     return n;
   }
 

@@ -41,6 +41,10 @@ struct Box3 {
   glm::vec3 hi{-INFINITY};
   void extend(const glm::vec3& p) { lo = glm::min(lo, p); hi = glm::max(hi, p); }
   bool empty() const { return !(lo.x <= hi.x && lo.y <= hi.y && lo.z <= hi.z); }
+  // Whether the boxes overlap or touch (never for an empty box).
+  bool overlaps(const Box3& o) const {
+    return lo.x <= o.hi.x && o.lo.x <= hi.x && lo.y <= o.hi.y && o.lo.y <= hi.y && lo.z <= o.hi.z && o.lo.z <= hi.z;
+  }
   glm::vec3 size() const { return empty() ? glm::vec3(0) : hi - lo; }
   float maxExtent() const { glm::vec3 s = size(); return glm::max(s.x, glm::max(s.y, s.z)); }
 };

@@ -4,13 +4,6 @@
 
 namespace aobake {
 
-namespace {
-bool overlaps(const Box3& a, const Box3& b) {
-  return a.lo.x <= b.hi.x && b.lo.x <= a.hi.x && a.lo.y <= b.hi.y && b.lo.y <= a.hi.y && a.lo.z <= b.hi.z &&
-         b.lo.z <= a.hi.z;
-}
-}  // namespace
-
 BoxIndex::BoxIndex(std::vector<Box3> boxes) : boxes_(std::move(boxes)) {
   order_.resize(boxes_.size());
   for (uint32_t i = 0; i < order_.size(); ++i) order_[i] = i;
@@ -48,10 +41,10 @@ std::vector<uint32_t> BoxIndex::overlapping(const Box3& q) const {
   while (!stack.empty()) {
     const Node& n = nodes_[stack.back()];
     stack.pop_back();
-    if (!overlaps(n.box, q)) continue;
+    if (!n.box.overlaps(q)) continue;
     if (n.leaf) {
       for (uint32_t i = n.left; i < n.right; ++i)
-        if (overlaps(boxes_[order_[i]], q)) out.push_back(order_[i]);
+        if (boxes_[order_[i]].overlaps(q)) out.push_back(order_[i]);
     } else {
       stack.push_back(n.left), stack.push_back(n.right);
     }

@@ -263,6 +263,7 @@ aobake_status aobake_runtime_composite(aobake_runtime* rt, const int* instances,
     for (size_t k = 0; k < n; ++k) {
       if (!rt->rt.hasInstance(which[k])) throw std::out_of_range("no instance " + std::to_string(which[k]));
       need(outputs[k], "outputs[k]");
+      if (dest[size_t(which[k])]) throw std::invalid_argument("instance " + std::to_string(which[k]) + " is listed twice");
       dest[size_t(which[k])] = outputs[k];
     }
     rt->rt.composite(which, [&](const aobake::Runtime::Result& r) {

@@ -18,6 +18,20 @@ using nlohmann::json;
 
 namespace aobake {
 
+void checkTransform(const glm::dmat4& m, const std::string& where) {
+  if (m[0][3] != 0 || m[1][3] != 0 || m[2][3] != 0 || m[3][3] != 1)
+    throw InputError(where + ": the transform must be affine (its last row 0, 0, 0, 1)");
+  // World positions are traced and stored in float: a transform beyond +-1e30 would overflow them.
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r)
+      if (!std::isfinite(m[c][r]) || std::fabs(m[c][r]) > 1e30) throw InputError(where + ": the transform is not finite (or beyond 1e30)");
+  double det = glm::determinant(glm::dmat3(m));
+  double scale = 0;
+  for (int c = 0; c < 3; ++c) scale = std::max(scale, glm::length(glm::dvec3(m[c])));
+  if (!std::isfinite(det) || !(std::fabs(det) > 1e-12 * scale * scale * scale) || scale == 0)
+    throw InputError(where + ": the transform is singular (determinant " + std::to_string(det) + ")");
+}
+
 std::string describeInstance(size_t index, const std::string& name) {
   return "instance " + std::to_string(index) + (name.empty() ? "" : " \"" + name + "\"");
 }
@@ -116,16 +130,7 @@ Layout parseLayout(const std::string& text, const fs::path& file) {
       }
       li.transform = T * R * S;
     }
-    // World positions are traced and stored in float: a transform beyond +-1e30 would overflow them.
-    for (int c = 0; c < 4; ++c)
-      for (int r = 0; r < 4; ++r)
-        if (!std::isfinite(li.transform[c][r]) || std::fabs(li.transform[c][r]) > 1e30)
-          throw InputError(where + ": the transform is not finite (or beyond 1e30)");
-    double det = glm::determinant(glm::dmat3(li.transform));
-    double scale = 0;
-    for (int c = 0; c < 3; ++c) scale = std::max(scale, glm::length(glm::dvec3(li.transform[c])));
-    if (!std::isfinite(det) || !(std::fabs(det) > 1e-12 * scale * scale * scale) || scale == 0)
-      throw InputError(where + ": the transform is singular (determinant " + std::to_string(det) + ")");
+    checkTransform(li.transform, where);
     auto [it, fresh] = blockIndex.try_emplace(li.block, int(L.blockNames.size()));
     if (fresh) L.blockNames.push_back(li.block);
     li.blockIndex = it->second;

@@ -39,6 +39,10 @@ Layout readLayout(const std::filesystem::path& file);
 // it is not read. Only InputError escapes for bad input.
 Layout parseLayout(const std::string& text, const std::filesystem::path& file);
 
+// Throws InputError "WHERE: ..." unless m is affine (last row 0, 0, 0, 1), finite, within +-1e30 and
+// not singular (|det| > 1e-12 of its largest column's length cubed): what an instance may be placed by.
+void checkTransform(const glm::dmat4& m, const std::string& where);
+
 // "instance 3 \"w0\"": how messages name an instance.
 std::string describeInstance(size_t index, const std::string& name);
 

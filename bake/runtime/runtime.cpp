@@ -3,42 +3,18 @@
 
 #include <algorithm>
 #include <cmath>
-#include <unordered_map>
 
 #include "bake/runtime/errors.h"
 #include "bake/runtime/file_io.h"
-#include "bake/runtime/json_file.h"
 #include "bake/runtime/layout.h"
 
 namespace fs = std::filesystem;
 
 namespace aobake {
 
-namespace {
-
-bool overlaps(const Box3& a, const Box3& b) {
-  if (a.empty() || b.empty()) return false;
-  for (int k = 0; k < 3; ++k)
-    if (a.hi[k] < b.lo[k] || b.hi[k] < a.lo[k]) return false;
-  return true;
-}
-
-bool finiteMatrix(const glm::dmat4& m) {
-  for (int c = 0; c < 4; ++c)
-    for (int r = 0; r < 4; ++r)
-      if (!std::isfinite(m[c][r])) return false;
-  const double det = glm::determinant(glm::dmat3(m));
-  return std::isfinite(det) && det != 0.0;
-}
-
-}  // namespace
-
 int Runtime::addLoadedBlock(BakedBlock&& b) {
   if (findBlock(b.name) >= 0) throw InputError("block \"" + b.name + "\" is loaded already");
-  if (!blocks_.empty() && b.distance != blocks_[0].distance)
-    throw InputError("block \"" + b.name + "\" was baked with D = " + std::to_string(b.distance) + ", block \"" +
-                     blocks_[0].name + "\" with D = " + std::to_string(blocks_[0].distance) +
-                     ": maps and grids of different ray distances do not composite");
+  if (!blocks_.empty()) requireSameDistance(blocks_[0], b, "block \"" + b.name + "\"");
   Box3 tb;
   const size_t N = size_t(b.width) * size_t(b.height);
   for (size_t t = 0; t < N; ++t)
@@ -144,13 +120,12 @@ void Runtime::markAround(const Instance& changed) {
   const float grow = float(maxCell_);
   region.lo -= glm::vec3(grow), region.hi += glm::vec3(grow);
   for (Instance& o : instances_)
-    if (o.alive && !o.dirty && overlaps(region, transformBox(texelBounds_[size_t(o.block)], o.transform))) o.dirty = true;
+    if (o.alive && !o.dirty && region.overlaps(transformBox(texelBounds_[size_t(o.block)], o.transform))) o.dirty = true;
 }
 
 int Runtime::addInstance(int block, const glm::dmat4& transform, const std::string& name) {
   if (block < 0 || size_t(block) >= blocks_.size()) throw InputError("no block " + std::to_string(block));
-  if (!finiteMatrix(transform))
-    throw InputError("instance of block \"" + blocks_[size_t(block)].name + "\": the matrix is not finite and invertible");
+  checkTransform(transform, "instance of block \"" + blocks_[size_t(block)].name + "\"");
   Instance in;
   in.block = block;
   in.transform = transform;
@@ -165,8 +140,7 @@ int Runtime::addInstance(int block, const glm::dmat4& transform, const std::stri
 
 void Runtime::moveInstance(int instance, const glm::dmat4& transform) {
   checkInstance(instance);
-  if (!finiteMatrix(transform))
-    throw InputError("instance \"" + instances_[size_t(instance)].name + "\": the matrix is not finite and invertible");
+  checkTransform(transform, "instance \"" + instances_[size_t(instance)].name + "\"");
   Instance& in = instances_[size_t(instance)];
   if (in.transform == transform) return;
   markAround(in);  // where it was

@@ -46,7 +46,7 @@ struct BlockData {
 
 class Runtime {
  public:
-  CompositeOptions options;  // model, lookup, offset, parallel hook (only, diagnostics and tclipTable are ignored)
+  CompositeOptions options;  // model, lookup, offset, T_clip table, parallel hook (`only` and diagnostics are set per call)
 
   // Reads NAME.bake.json and the maps and grid it lists; returns the block's id. `name` empty: the report's.
   int loadBlock(const std::filesystem::path& report, const std::string& name = "");
