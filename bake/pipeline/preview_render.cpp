@@ -557,18 +557,26 @@ class SceneLoader {
   size_t mapBytes_ = 0;
 };
 
-void loadLayout(SceneLoader& L, const fs::path& file) {
-  Layout layout = readLayout(file);
-  const std::string lname = pathString(file);
+// Adds a layout's instances, each showing the map `maps` names for it (none, or not named there: its
+// block's own map); `source` names the file in messages. Returns how many `maps` did not name.
+size_t addLayoutInstances(SceneLoader& L, const Layout& layout, const std::string& source,
+                          const std::map<std::string, fs::path>* maps) {
+  size_t missing = 0;
   for (size_t i = 0; i < layout.instances.size(); ++i) {
     const LayoutInstance& li = layout.instances[i];
-    const std::string who = lname + ": " + describeInstance(i, li.name) + ", block \"" + li.block + "\": ";
+    const std::string who = source + ": " + describeInstance(i, li.name) + ", block \"" + li.block + "\": ";
     fs::path own;
     int res = 0;
     int b = L.bakedBlock(layout.blocks.at(li.block), who, &own, &res);
-    L.instance(li.name, b, li.transform, L.map(own, res, who));
+    auto it = maps ? maps->find(li.name) : std::map<std::string, fs::path>::const_iterator();
+    const bool named = maps && it != maps->end();
+    missing += maps && !named;
+    L.instance(li.name, b, li.transform, L.map(named ? it->second : own, res, who));
   }
+  return missing;
 }
+
+void loadLayout(SceneLoader& L, const fs::path& file) { addLayoutInstances(L, readLayout(file), pathString(file), nullptr); }
 
 void loadManifest(SceneLoader& L, const fs::path& file, const json& m) {
   const fs::path dir = file.parent_path();
@@ -587,17 +595,7 @@ void loadManifest(SceneLoader& L, const fs::path& file, const json& m) {
   } catch (const InputError& e) {
     throw InputError(mname + ": its layout: " + e.what());
   }
-  size_t missing = 0;
-  for (size_t i = 0; i < layout.instances.size(); ++i) {
-    const LayoutInstance& li = layout.instances[i];
-    const std::string who = mname + ": " + describeInstance(i, li.name) + ", block \"" + li.block + "\": ";
-    fs::path own;
-    int res = 0;
-    int b = L.bakedBlock(layout.blocks.at(li.block), who, &own, &res);
-    auto it = maps.find(li.name);
-    if (it == maps.end()) ++missing;
-    L.instance(li.name, b, li.transform, L.map(it == maps.end() ? own : it->second, res, who));
-  }
+  const size_t missing = addLayoutInstances(L, layout, mname, &maps);
   if (missing)
     L.warn(mname + ": " + std::to_string(missing) + " instances of " + pathString(layoutFile) +
            " are not in the manifest; they show their blocks' own maps");
