@@ -13,8 +13,22 @@ set(AOBAKE_RUNTIME_SOURCES
   exr_io.cpp grid_file.cpp layout.cpp baked_block.cpp
   runtime.cpp c_api.cpp aobake_runtime.h aobake_runtime.hpp
 )
-function(aobake_runtime_target name kind)
-  add_library(${name} ${kind} ${AOBAKE_RUNTIME_SOURCES})
+# Compiled once (position-independent, C++ insides hidden) for both libraries.
+add_library(aobake_runtime_objects OBJECT ${AOBAKE_RUNTIME_SOURCES})
+set_target_properties(aobake_runtime_objects PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_include_directories(aobake_runtime_objects PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(aobake_runtime_objects PRIVATE glm::glm nlohmann_json::nlohmann_json OpenEXR::OpenEXR Imath::Imath)
+target_compile_definitions(aobake_runtime_objects PRIVATE _USE_MATH_DEFINES)
+if(AOBAKE_RUNTIME_TBB)
+  target_link_libraries(aobake_runtime_objects PRIVATE TBB::tbb)
+  target_compile_definitions(aobake_runtime_objects PRIVATE AOBAKE_WITH_TBB)
+endif()
+foreach(name aobake_runtime aobake_runtime_shared)
+  if(name STREQUAL aobake_runtime)
+    add_library(${name} STATIC $<TARGET_OBJECTS:aobake_runtime_objects>)
+  else()
+    add_library(${name} SHARED $<TARGET_OBJECTS:aobake_runtime_objects>)
+  endif()
   target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/aobake>)
   # The C++ insides (glm, nlohmann/json) are for the project's own libraries; the installed API is C.
@@ -23,14 +37,11 @@ function(aobake_runtime_target name kind)
   target_compile_definitions(${name} PUBLIC $<BUILD_INTERFACE:_USE_MATH_DEFINES>)
   if(AOBAKE_RUNTIME_TBB)
     target_link_libraries(${name} PRIVATE TBB::tbb)
-    target_compile_definitions(${name} PRIVATE AOBAKE_WITH_TBB)
   endif()
-endfunction()
-aobake_runtime_target(aobake_runtime STATIC)
-aobake_runtime_target(aobake_runtime_shared SHARED)
-# The shared library exports the C API only (AOBAKE_API); its C++ insides stay private.
+endforeach()
+# The shared library exports the C API only (AOBAKE_API).
 set_target_properties(aobake_runtime_shared PROPERTIES OUTPUT_NAME aobake_runtime VERSION ${PROJECT_VERSION}
-  SOVERSION ${PROJECT_VERSION_MAJOR} CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  SOVERSION ${PROJECT_VERSION_MAJOR})
 target_link_options(aobake_runtime_shared PRIVATE -Wl,--exclude-libs,ALL -Wl,--as-needed)
 set_target_properties(aobake_runtime PROPERTIES EXPORT_NAME runtime_static)
 set_target_properties(aobake_runtime_shared PROPERTIES EXPORT_NAME runtime)

@@ -7,7 +7,7 @@ endif()
 
 # The readers must carry coverage instrumentation for libFuzzer to steer by (the targets' own code is
 # only the call). These libraries are built this way only in a fuzzing build folder.
-foreach(lib aobake_formats aobake_runtime)
+foreach(lib aobake_formats aobake_runtime_objects)
   target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link)
 endforeach()
 
