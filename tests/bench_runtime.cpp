@@ -2,7 +2,8 @@
 // the sample kit small (128 x 128, 64 samples, 32-point grids), loads samples/layouts/dungeon.json's
 // instances, and prints per model (cone, simple; plane lookup) the seconds to composite every instance
 // and the texel-neighbour evaluations per second; then moves one floor tile by 1 cm and prints how many
-// maps the change marks and the seconds to recomposite them against compositing everything.
+// maps the change marks and the seconds to recomposite them against compositing everything, and the
+// seconds of a call for one small instance (the fixed cost of a call).
 //   bench_runtime
 #include <chrono>
 #include <cstdio>
@@ -59,5 +60,10 @@ int main() {
   const double s = seconds(t0);
   std::printf("moving floor-0-0-0 by 1 cm marks %zu of %zu maps: recomposited in %.3f s (everything: %.3f s, %.1fx)\n",
               dirty.size(), ids.size(), s, allSeconds, allSeconds / s);
+  // The fixed cost of a call: one small instance alone.
+  const int one = ids.back();
+  t0 = std::chrono::steady_clock::now();
+  rt.composite({one}, [](const Runtime::Result&) {});
+  std::printf("one instance (%s) alone: %.4f s\n", rt.instanceName(one).c_str(), seconds(t0));
   return 0;
 }
