@@ -2,7 +2,13 @@
 // UVs (n = 230: 105,800 triangles).
 #pragma once
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
 
 #include "bake/runtime/block_mesh.h"
 #include "bake/trace/ray_scene.h"
@@ -81,6 +87,39 @@ inline BlockMesh heightfield(int n) {
     }
   addGridTriangles(m, n);
   return m;
+}
+
+}  // namespace aobake
+
+namespace aobake {
+
+// Seconds on a steady clock.
+inline double benchNow() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+// The command line both heightfield benchmarks take: [--EXTRA V] [--samples S] [--n N] [--distance D]
+// [--repeat K] [--json], EXTRA being each one's own size option (--resolution, --points). False (usage
+// printed) on anything else.
+struct BenchArgs {
+  int extra = 0, samples = 0, n = 320, repeat = 3;
+  float distance = 0.5f;
+  bool json = false;
+};
+inline bool parseBenchArgs(int argc, char** argv, const char* program, const char* extraName, BenchArgs& a) {
+  const std::string extra = std::string("--") + extraName;
+  for (int i = 1; i < argc; ++i) {
+    const bool more = i + 1 < argc;
+    if (!std::strcmp(argv[i], "--json")) a.json = true;
+    else if (more && argv[i] == extra) a.extra = std::atoi(argv[++i]);
+    else if (more && !std::strcmp(argv[i], "--samples")) a.samples = std::atoi(argv[++i]);
+    else if (more && !std::strcmp(argv[i], "--n")) a.n = std::atoi(argv[++i]);
+    else if (more && !std::strcmp(argv[i], "--distance")) a.distance = float(std::atof(argv[++i]));
+    else if (more && !std::strcmp(argv[i], "--repeat")) a.repeat = std::max(1, std::atoi(argv[++i]));
+    else {
+      std::fprintf(stderr, "usage: %s [%s V] [--samples S] [--n N] [--distance D] [--repeat K] [--json]\n", program, extra.c_str());
+      return false;
+    }
+  }
+  return true;
 }
 
 }  // namespace aobake

@@ -20,25 +20,14 @@
 
 using namespace aobake;
 
-static double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 int main(int argc, char** argv) {
-  int points = 32, samples = 256, n = 320, repeat = 3;
-  float D = 0.5f;
-  bool json = false;
-  for (int i = 1; i < argc; ++i) {
-    const bool more = i + 1 < argc;
-    if (!std::strcmp(argv[i], "--json")) json = true;
-    else if (more && !std::strcmp(argv[i], "--points")) points = std::atoi(argv[++i]);
-    else if (more && !std::strcmp(argv[i], "--samples")) samples = std::atoi(argv[++i]);
-    else if (more && !std::strcmp(argv[i], "--n")) n = std::atoi(argv[++i]);
-    else if (more && !std::strcmp(argv[i], "--distance")) D = float(std::atof(argv[++i]));
-    else if (more && !std::strcmp(argv[i], "--repeat")) repeat = std::max(1, std::atoi(argv[++i]));
-    else {
-      std::fprintf(stderr, "usage: bench_grid_bake [--points P] [--samples S] [--n N] [--distance D] [--repeat K] [--json]\n");
-      return 2;
-    }
-  }
+  BenchArgs args;
+  args.extra = 32, args.samples = 256;
+  if (!parseBenchArgs(argc, argv, "bench_grid_bake", "points", args)) return 2;
+  const int points = args.extra, samples = args.samples, n = args.n, repeat = args.repeat;
+  const float D = args.distance;
+  const bool json = args.json;
   const BlockMesh mesh = heightfield(n);
   BlockScene scene(mesh, false);
   const RTCScene plain = plainEmbreeScene(mesh);
@@ -78,12 +67,12 @@ int main(int argc, char** argv) {
   uint64_t plainHits = 0, bakeHits = 0, bakeRays = 0;
   size_t filled = 0;
   for (int r = 0; r < repeat; ++r) {
-    double t0 = now();
+    double t0 = benchNow();
     plainHits = runPlain();
-    plainBest = std::min(plainBest, now() - t0);
-    t0 = now();
+    plainBest = std::min(plainBest, benchNow() - t0);
+    t0 = benchNow();
     GridBakeResult g = bakeGrid(scene, o);
-    bakeBest = std::min(bakeBest, now() - t0);
+    bakeBest = std::min(bakeBest, benchNow() - t0);
     bakeRays = g.rays, filled = g.interiorFilled;
     bakeHits = 0;
     for (float a : g.rawA) bakeHits += uint64_t(std::lround(double(a) * samples));

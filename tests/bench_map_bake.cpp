@@ -26,29 +26,13 @@
 
 using namespace aobake;
 
-namespace {
-
-double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
-
-}  // namespace
-
 int main(int argc, char** argv) {
-  int res = 512, samples = 64, n = 320, repeat = 3;
-  float D = 0.5f;
-  bool json = false;
-  for (int i = 1; i < argc; ++i) {
-    const bool more = i + 1 < argc;
-    if (!std::strcmp(argv[i], "--json")) json = true;
-    else if (more && !std::strcmp(argv[i], "--resolution")) res = std::atoi(argv[++i]);
-    else if (more && !std::strcmp(argv[i], "--samples")) samples = std::atoi(argv[++i]);
-    else if (more && !std::strcmp(argv[i], "--n")) n = std::atoi(argv[++i]);
-    else if (more && !std::strcmp(argv[i], "--distance")) D = float(std::atof(argv[++i]));
-    else if (more && !std::strcmp(argv[i], "--repeat")) repeat = std::max(1, std::atoi(argv[++i]));
-    else {
-      std::fprintf(stderr, "usage: bench_map_bake [--resolution R] [--samples S] [--n N] [--distance D] [--repeat K] [--json]\n");
-      return 2;
-    }
-  }
+  BenchArgs args;
+  args.extra = 512, args.samples = 64;
+  if (!parseBenchArgs(argc, argv, "bench_map_bake", "resolution", args)) return 2;
+  const int res = args.extra, samples = args.samples, n = args.n, repeat = args.repeat;
+  const float D = args.distance;
+  const bool json = args.json;
   const BlockMesh mesh = heightfield(n);
   TexelRasterOptions ro;
   ro.width = ro.height = res;
@@ -95,12 +79,12 @@ int main(int argc, char** argv) {
   double plainBest = 1e300, bakeBest = 1e300;
   uint64_t plainHits = 0, bakeHits = 0, bakeRays = 0;
   for (int r = 0; r < repeat; ++r) {
-    double t0 = now();
+    double t0 = benchNow();
     plainHits = runPlain();
-    plainBest = std::min(plainBest, now() - t0);
-    t0 = now();
+    plainBest = std::min(plainBest, benchNow() - t0);
+    t0 = benchNow();
     AoBakeResult b = bakeAo(scene, texels, o);
-    bakeBest = std::min(bakeBest, now() - t0);
+    bakeBest = std::min(bakeBest, benchNow() - t0);
     bakeRays = b.raysCast;
     bakeHits = 0;
     for (uint32_t t : covered) bakeHits += uint64_t(std::lround((1.0 - b.visibility[t]) * b.rays[t]));
