@@ -39,10 +39,14 @@ std::vector<std::string> instanceFileStems(const Layout& layout) {
   return stems;
 }
 
-json writeLevelFiles(const fs::path& outDir, const Layout& layout, const std::vector<const BakedBlock*>& blocks,
-                     const std::vector<fs::path>& pngMaps, bool gltf, bool glb, const json& about, const LogFn& log) {
-  json out = json::object();
-  if (!gltf && !glb) return out;
+void writeLevelManifest(json& m, const fs::path& outDir, const Layout& layout, const std::vector<const BakedBlock*>& blocks,
+                        const std::vector<fs::path>& pngMaps, bool gltf, bool glb, const json& about, const LogFn& log,
+                        std::chrono::steady_clock::time_point start) {
+  auto finish = [&] {
+    m["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    writeTextAtomically(outDir / "manifest.json", m.dump(2) + "\n");
+  };
+  if (!gltf && !glb) return finish();
   std::vector<LevelGltfBlock> gb(blocks.size());
   for (size_t b = 0; b < blocks.size(); ++b) gb[b] = {blocks[b]->name, blocks[b]->input, blocks[b]->uvSet};
   std::vector<LevelGltfInstance> gi(layout.instances.size());
@@ -54,10 +58,10 @@ json writeLevelFiles(const fs::path& outDir, const Layout& layout, const std::ve
     LevelGltfReport gr = writeLevelGltf(outDir / file, gb, gi, about);
     for (const auto& w : gr.warnings)
       if (log) log("warning: " + w);
-    out[isGlb ? "glb" : "gltf"] = {{"file", file}, {"nodes", gr.nodes}, {"materials", gr.materials},
-                                   {"images", gr.images}, {"copiedImages", gr.copiedImages}, {"warnings", gr.warnings}};
+    m[isGlb ? "glb" : "gltf"] = {{"file", file}, {"nodes", gr.nodes}, {"materials", gr.materials},
+                                 {"images", gr.images}, {"copiedImages", gr.copiedImages}, {"warnings", gr.warnings}};
   }
-  return out;
+  finish();
 }
 
 std::vector<size_t> firstInstanceOfBlocks(const Layout& layout) {
@@ -252,10 +256,7 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
   for (size_t b = 0; b < blocks.size(); ++b) used[b] = &blocks[b];
   const json about = {{"maps", "assembled"}, {"model", model}, {"lookup", lookup}, {"lookupOffset", opt.lookupOffset},
                       {"tclip", m["tclip"]}, {"distance", m["distance"]}};
-  const json files = writeLevelFiles(outDir, layout, used, maps, opt.gltf, opt.glb, about, log);
-  for (const auto& [key, value] : files.items()) m[key] = value;
-  m["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  writeTextAtomically(outDir / "manifest.json", m.dump(2) + "\n");
+  writeLevelManifest(m, outDir, layout, used, maps, opt.gltf, opt.glb, about, log, t0);
   return m;
 }
 

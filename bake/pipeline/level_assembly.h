@@ -4,6 +4,8 @@
 // is written, so a bad layout leaves the output folder untouched.
 #pragma once
 
+#include <chrono>
+
 #include <filesystem>
 #include <string>
 
@@ -38,14 +40,15 @@ std::string instanceFileStem(const std::string& name);
 // The output stems of a layout's instances: file-name-safe and unique (NAME, NAME~2, ...).
 std::vector<std::string> instanceFileStems(const Layout& layout);
 
-// Writes level.gltf (+ level.bin, with `gltf`) and level.glb (with `glb`) in outDir: the layout's
-// instances with blocks[instance.blockIndex]'s geometry and pngMaps[instance] as their occlusionTexture
-// (formats/level_gltf.h), with `about` as asset.extras.aobake. Logs the writer's warnings; returns the
-// manifest's "gltf" and "glb" members.
-nlohmann::json writeLevelFiles(const std::filesystem::path& outDir, const Layout& layout,
-                               const std::vector<const BakedBlock*>& blocks,
-                               const std::vector<std::filesystem::path>& pngMaps, bool gltf, bool glb,
-                               const nlohmann::json& about, const LogFn& log);
+// Finishes a manifest `m` (assemble's or reference's): writes level.gltf (+ level.bin, with `gltf`) and
+// level.glb (with `glb`) in outDir (the layout's instances with blocks[instance.blockIndex]'s geometry and
+// pngMaps[instance] as their occlusionTexture, formats/level_gltf.h, with `about` as asset.extras.aobake),
+// logging the writer's warnings, adds their "gltf" and "glb" members and "seconds" since `start`, and
+// writes outDir/manifest.json atomically.
+void writeLevelManifest(nlohmann::json& m, const std::filesystem::path& outDir, const Layout& layout,
+                        const std::vector<const BakedBlock*>& blocks, const std::vector<std::filesystem::path>& pngMaps,
+                        bool gltf, bool glb, const nlohmann::json& about, const LogFn& log,
+                        std::chrono::steady_clock::time_point start);
 
 // For every block of a layout, the index of the first instance that uses it (messages name it).
 std::vector<size_t> firstInstanceOfBlocks(const Layout& layout);

@@ -233,10 +233,7 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
   std::vector<const BakedBlock*> baked(blocks.size());
   for (size_t b = 0; b < blocks.size(); ++b) baked[b] = &blocks[b].baked;
   const json about = {{"maps", "reference"}, {"contactFraction", opt.contactFraction}, {"distance", m["distance"]}};
-  const json files = writeLevelFiles(outDir, layout, baked, pngs, opt.gltf, opt.glb, about, log);
-  for (const auto& [key, value] : files.items()) m[key] = value;
-  m["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  writeTextAtomically(outDir / "manifest.json", m.dump(2) + "\n");
+  writeLevelManifest(m, outDir, layout, baked, pngs, opt.gltf, opt.glb, about, log, t0);
   return m;
 }
 
