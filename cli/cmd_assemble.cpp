@@ -12,7 +12,7 @@ namespace aobake::cli {
 namespace {
 
 struct AssembleArgs {
-  std::string layout, outDir, tclip, model = "cone", lookup = "plane";
+  std::string layout, outDir, tclip, previous, model = "cone", lookup = "plane";
   double lookupOffset = 0.0;
   bool noDirection = false, diagnostics = false, gltf = false, glb = false, json = false, quiet = false;
   int threads = 0;
@@ -29,6 +29,7 @@ int runAssemble(const AssembleArgs& a, const Context& ctx) {
   o.tclipFile = fs::u8path(a.tclip);
   o.gltf = a.gltf;
   o.glb = a.glb;
+  o.previous = fs::u8path(a.previous);
   o.commandLine = ctx.commandLine;
   nlohmann::json m = assembleLevel(fs::u8path(a.layout), fs::u8path(a.outDir), o, term.progress("assemble"),
                                    [&](const std::string& l) { term.warn(l); });
@@ -36,9 +37,10 @@ int runAssemble(const AssembleArgs& a, const Context& ctx) {
   const auto& t = m["totals"];
   char line[512];
   std::snprintf(line, sizeof line,
-                "assembled %zu instances (%zu maps written, the others keep their block's map), %.3g texel-neighbour "
-                "evaluations in %.2f s (%.3g /s), model %s, lookup %s",
-                t["instances"].get<size_t>(), t["written"].get<size_t>(), t["evaluations"].get<double>(),
+                "assembled %zu instances (%zu composited; %zu maps written, the others keep their block's map), %.3g "
+                "texel-neighbour evaluations in %.2f s (%.3g /s), model %s, lookup %s",
+                t["instances"].get<size_t>(), t["composited"].get<size_t>(), t["written"].get<size_t>(),
+                t["evaluations"].get<double>(),
                 m["compositeSeconds"].get<double>(), m["evaluationsPerSecond"].get<double>(),
                 m["model"].get<std::string>().c_str(), m["lookup"].get<std::string>().c_str());
   term.info(line);
@@ -62,7 +64,12 @@ Runner addAssembleCommand(CLI::App& app) {
             "and wall feet) and interpolates A and A*d over the others; where no corner is left (rounding at a cell face)\n"
             "it falls back to plain, counted as planeFallbacks in the manifest. plain is the thesis's trilinear lookup of\n"
             "A and d. The manifest and level.gltf (asset.extras.aobake) record the model and lookup.\n\n"
-            "Example:\n  aobake assemble samples/layouts/dungeon.json -o out/dungeon --glb\n");
+            "Incremental (--previous MANIFEST, usually DIR/manifest.json): an earlier run's manifest records each instance's\n"
+            "matrix and grid box and each block's content hash; when its settings match, only the instances that a move,\n"
+            "addition, removal or rebaked block can reach are composited and written again, the others keep that run's\n"
+            "maps (bit-identical to a full run). Otherwise, or when the file does not exist, everything is assembled.\n\n"
+            "Example:\n  aobake assemble samples/layouts/dungeon.json -o out/dungeon --glb\n"
+            "  aobake assemble samples/layouts/dungeon.json -o out/dungeon --previous out/dungeon/manifest.json\n");
   c->add_option("layout", a->layout, "Layout file (JSON)")->required();
   c->add_option("-o,--output", a->outDir, "Output folder")->required();
   c->add_option("--model", a->model, "Occlusion model: cone (T_clip of the average occluded direction) or simple (A)")
@@ -80,6 +87,8 @@ Runner addAssembleCommand(CLI::App& app) {
   c->add_flag("--diagnostics", a->diagnostics,
               "Also write INSTANCE.lookup.exr per written map: per texel, the neighbours whose lookup was 'facing' "
               "(within one grid cell of their solid) and the neighbours that occluded it");
+  c->add_option("--previous", a->previous,
+                "An earlier run's manifest.json: composite only the instances whose neighbourhood changed since");
   c->add_flag("--gltf", a->gltf, "Also write level.gltf: the level with each instance's map as its occlusionTexture");
   c->add_flag("--glb", a->glb, "Also write level.glb: the same level as one file with every map embedded");
   c->add_option("--threads", a->threads, "Worker threads (0 = all cores)")->default_val(0);

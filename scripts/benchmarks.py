@@ -48,7 +48,7 @@ def main():
     ap.add_argument("--check", type=float, help="short run; exit 1 when a ratio is below this")
     a = ap.parse_args()
     bench = os.path.join(a.build, "tests")
-    for b in ("bench_map_bake", "bench_grid_bake", "bench_assemble"):
+    for b in ("bench_map_bake", "bench_grid_bake", "bench_assemble", "bench_runtime"):
         if not os.path.exists(os.path.join(bench, b)):
             sys.exit(f"{os.path.join(bench, b)} missing: configure with -DAOBAKE_BENCHMARKS=ON and build first")
 
@@ -76,6 +76,9 @@ def main():
         f = line.split()
         if len(f) == 7 and f[0].isdigit():
             asm.append([int(f[0])] + [float(x) for x in f[1:]])
+
+    print("run-time library benchmark", flush=True)
+    rtb = run_json([os.path.join(bench, "bench_runtime"), "--json"])
 
     machine = (f"{os.cpu_count()} cores of an {cpu_name()}, {platform.system()} {platform.release()}, "
                f"Embree {embree_version()}, Release build")
@@ -116,6 +119,21 @@ def main():
     for r in asm:
         md.append(f"| {r[0]} | {r[1]:.2f} | {r[2]:.2f} | {r[3]:.2f} | {r[4]:.3g} | {r[5]:.3g} | {r[6]:.2f} |")
     md.append("")
+    mv = rtb["move"]
+    md += ["## The run-time library (`build/tests/bench_runtime`)\n",
+           f"`aobake::Runtime` (what the C API wraps) on the sample dungeon: {rtb['instances']} instances of "
+           f"{rtb['blocks']} blocks baked at {rtb['resolution']} x {rtb['resolution']} with {rtb['gridPoints']}-point "
+           "grids, D = 1, plane lookup, every instance composited into memory (no files).\n",
+           "| model | seconds | texel-neighbour evaluations | evaluations/s |",
+           "|---|---|---|---|"]
+    for r in rtb["models"]:
+        md.append(f"| {r['model']} | {r['seconds']:.3f} | {r['evaluations']:.4g} | {r['evaluationsPerSecond']:.3g} |")
+    md += ["",
+           f"Moving `{mv['instance']}` by 1 cm marks {mv['marked']} of {rtb['instances']} maps dirty; recompositing "
+           f"them takes {mv['seconds']:.3f} s against {mv['allSeconds']:.3f} s for every instance "
+           f"({mv['allSeconds'] / mv['seconds']:.1f}x). One call for one small instance (`{rtb['one']['instance']}`) "
+           f"takes {rtb['one']['seconds'] * 1000:.1f} ms (the fixed cost of a call: the owner tables of the grids it "
+           "reads, the neighbour search).\n"]
     md.append("CI runs `scripts/benchmarks.py --check 0.8` (a 256 x 256 map and a 24-point grid), which fails when "
               "either ratio is below 0.8.\n")
     with open(os.path.join(ROOT, "docs", "benchmarks.md"), "w") as f:

@@ -4,10 +4,13 @@
 // and the texel-neighbour evaluations per second; then moves one floor tile by 1 cm and prints how many
 // maps the change marks and the seconds to recomposite them against compositing everything, and the
 // seconds of a call for one small instance (the fixed cost of a call).
-//   bench_runtime
+//   bench_runtime [--json]   (--json: the same figures as one JSON object, for scripts/benchmarks.py)
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
+
+#include <nlohmann/json.hpp>
 
 #include "bake/pipeline/block_bake.h"
 #include "bake/runtime/layout.h"
@@ -23,7 +26,12 @@ double seconds(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  const bool json = argc > 1 && std::strcmp(argv[1], "--json") == 0;
+  nlohmann::json J;
+  auto say = [&](const char* fmt, auto... a) {
+    if (!json) std::printf(fmt, a...);
+  };
   const fs::path src = AOBAKE_SOURCE_DIR, d = test::scratchDir("bench-runtime");
   BakeOptions o;
   o.resolution = 128, o.samples = 64, o.distance = 1.0f, o.gridPoints = 32;
@@ -36,9 +44,10 @@ int main() {
   }
   std::vector<int> ids;
   for (const LayoutInstance& li : layout.instances) ids.push_back(rt.addInstance(blockOf[size_t(li.blockIndex)], li.transform, li.name));
-  std::printf("sample dungeon: %zu instances of %zu blocks, maps %d x %d, 32-point grids\n", ids.size(), blockOf.size(),
-              o.resolution, o.resolution);
-  std::printf("%8s %8s %12s %14s %14s\n", "model", "lookup", "seconds", "evaluations", "evaluations/s");
+  say("sample dungeon: %zu instances of %zu blocks, maps %d x %d, 32-point grids\n", ids.size(), blockOf.size(),
+      o.resolution, o.resolution);
+  say("%8s %8s %12s %14s %14s\n", "model", "lookup", "seconds", "evaluations", "evaluations/s");
+  J["instances"] = ids.size(), J["blocks"] = blockOf.size(), J["resolution"] = o.resolution, J["gridPoints"] = o.gridPoints;
   double allSeconds = 0;
   for (OcclusionModel m : {OcclusionModel::Cone, OcclusionModel::Simple}) {
     rt.options.model = m;
@@ -47,7 +56,9 @@ int main() {
     rt.composite(ids, [&](const Runtime::Result& r) { evals += r.evaluations; });
     const double s = seconds(t0);
     if (m == OcclusionModel::Cone) allSeconds = s;
-    std::printf("%8s %8s %12.3f %14.4g %14.4g\n", occlusionModelName(m), "plane", s, double(evals), double(evals) / s);
+    say("%8s %8s %12.3f %14.4g %14.4g\n", occlusionModelName(m), "plane", s, double(evals), double(evals) / s);
+    J["models"].push_back({{"model", occlusionModelName(m)}, {"lookup", "plane"}, {"seconds", s},
+                           {"evaluations", evals}, {"evaluationsPerSecond", double(evals) / s}});
   }
   rt.options.model = OcclusionModel::Cone;
   const int moved = rt.findInstance("floor-0-0-0");
@@ -58,12 +69,16 @@ int main() {
   auto t0 = std::chrono::steady_clock::now();
   rt.composite(dirty, [](const Runtime::Result&) {});
   const double s = seconds(t0);
-  std::printf("moving floor-0-0-0 by 1 cm marks %zu of %zu maps: recomposited in %.3f s (everything: %.3f s, %.1fx)\n",
-              dirty.size(), ids.size(), s, allSeconds, allSeconds / s);
+  say("moving floor-0-0-0 by 1 cm marks %zu of %zu maps: recomposited in %.3f s (everything: %.3f s, %.1fx)\n",
+      dirty.size(), ids.size(), s, allSeconds, allSeconds / s);
+  J["move"] = {{"instance", "floor-0-0-0"}, {"marked", dirty.size()}, {"seconds", s}, {"allSeconds", allSeconds}};
   // The fixed cost of a call: one small instance alone.
   const int one = ids.back();
   t0 = std::chrono::steady_clock::now();
   rt.composite({one}, [](const Runtime::Result&) {});
-  std::printf("one instance (%s) alone: %.4f s\n", rt.instanceName(one).c_str(), seconds(t0));
+  const double s1 = seconds(t0);
+  say("one instance (%s) alone: %.4f s\n", rt.instanceName(one).c_str(), s1);
+  J["one"] = {{"instance", rt.instanceName(one)}, {"seconds", s1}};
+  if (json) std::printf("%s\n", J.dump(2).c_str());
   return 0;
 }

@@ -313,6 +313,90 @@ TEST(Assembly, BitIdenticalForOneAndTwoThreads) {
   EXPECT_GE(compared, 2u);
 }
 
+// --previous: after a move, only the instances the moved one's grid reaches (old and new place) are
+// composited; every map equals a fresh full assembly's bit for bit, the others are not rewritten.
+TEST(Assembly, PreviousManifestRecompositesOnlyWhatAChangeReaches) {
+  Kit k = bakeKit("asm-previous", 2.0f, 12);
+  auto level = [&](const std::string& file, const glm::dmat4& wallB, bool withWallB = true) {
+    json in = json::array({instance("floorA", "floor", glm::dmat4(1.0)), instance("wallA", "wall", translate(0, 0, -2.1)),
+                           instance("floorB", "floor", translate(100, 0, 0))});
+    if (withWallB) in.push_back(instance("wallB", "wall", wallB));
+    return writeLayout(k, file, in);
+  };
+  const fs::path l1 = level("l1.json", translate(100, 0, -2.1)), l2 = level("l2.json", translate(100.05, 0, -2.1)),
+                 l3 = level("l3.json", glm::dmat4(1.0), false);
+  const fs::path out = k.dir / "out", prev = out / "manifest.json";
+  ASSERT_EQ(runAobake("assemble " + q(l1) + " -o " + q(out) + " -q").code, 0);
+  json m1 = json::parse(readAll(prev));
+  EXPECT_EQ(m1["totals"]["composited"], 4);
+  const std::string floorA1 = readAll(out / "floorA.ao.exr"), wallA1 = readAll(out / "wallA.ao.exr");
+  const std::string floorB1 = readAll(out / "floorB.ao.exr");
+
+  // A no-op: nothing composited, nothing rewritten.
+  RunResult r = runAobake("assemble " + q(l1) + " -o " + q(out) + " --previous " + q(prev) + " --json -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(json::parse(r.out)["previous"]["used"], true);
+  EXPECT_EQ(json::parse(r.out)["totals"]["composited"], 0);
+
+  // Move wallB by 5 cm: floorB and wallB change, floorA and wallA (100 m away) keep their maps.
+  r = runAobake("assemble " + q(l2) + " -o " + q(out) + " --previous " + q(prev) + " --json -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  json m2 = json::parse(r.out);
+  EXPECT_EQ(m2["previous"]["composited"], 2);
+  EXPECT_EQ(m2["previous"]["reused"], 2);
+  EXPECT_EQ(m2["instances"][0]["reused"], true);
+  EXPECT_EQ(m2["instances"][1]["reused"], true);
+  EXPECT_FALSE(m2["instances"][2].contains("reused"));
+  EXPECT_FALSE(m2["instances"][3].contains("reused"));
+  EXPECT_NE(readAll(out / "floorB.ao.exr"), floorB1);
+  ASSERT_EQ(runAobake("assemble " + q(l2) + " -o " + q(k.dir / "fresh2") + " -q").code, 0);
+  for (const char* f : {"floorA.ao.exr", "wallA.ao.exr", "floorB.ao.exr", "wallB.ao.exr"}) {
+    ExrImage a = readExr(out / f), b = readExr(k.dir / "fresh2" / f);
+    ASSERT_EQ(a.planes[0].size(), b.planes[0].size()) << f;
+    EXPECT_EQ(0, std::memcmp(a.planes[0].data(), b.planes[0].data(), a.planes[0].size() * 4)) << f;
+  }
+  EXPECT_EQ(readAll(out / "floorA.ao.exr"), floorA1);  // not rewritten (its header still names the first command)
+  EXPECT_EQ(readAll(out / "wallA.ao.exr"), wallA1);
+
+  // Into another folder: the reused maps are copied there.
+  r = runAobake("assemble " + q(l2) + " -o " + q(k.dir / "other") + " --previous " + q(prev) + " --json -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(json::parse(r.out)["previous"]["composited"], 0);
+  EXPECT_EQ(readAll(k.dir / "other" / "floorA.ao.exr"), floorA1);
+  EXPECT_EQ(readAll(k.dir / "other" / "wallB.ao.exr"), readAll(out / "wallB.ao.exr"));
+
+  // Remove wallB: floorB is composited again; nothing reaches it now, so it points at its block's map
+  // and its stale map and wallB's are gone.
+  r = runAobake("assemble " + q(l3) + " -o " + q(out) + " --previous " + q(prev) + " --json -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  json m3 = json::parse(r.out);
+  EXPECT_EQ(m3["previous"]["composited"], 1);
+  EXPECT_EQ(m3["instances"][2]["written"], false);
+  EXPECT_FALSE(fs::exists(out / "floorB.ao.exr"));
+  EXPECT_FALSE(fs::exists(out / "wallB.ao.exr"));
+  EXPECT_TRUE(fs::exists(out / "floorA.ao.exr"));
+
+  // A deleted map is written again.
+  fs::remove(out / "wallA.ao.exr");
+  r = runAobake("assemble " + q(l3) + " -o " + q(out) + " --previous " + q(prev) + " --json -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(json::parse(r.out)["previous"]["composited"], 1);
+  EXPECT_EQ(readExr(out / "wallA.ao.exr").planes[0], readExr(k.dir / "fresh2" / "wallA.ao.exr").planes[0]);
+
+  // Other settings, or no manifest yet: everything is assembled, and the manifest says why.
+  r = runAobake("assemble " + q(l3) + " -o " + q(out) + " --model simple --previous " + q(prev) + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  json m4 = json::parse(r.out);
+  EXPECT_EQ(m4["previous"]["used"], false);
+  EXPECT_NE(m4["previous"]["reason"].get<std::string>().find("model"), std::string::npos);
+  EXPECT_NE(r.err.find("assembling every instance"), std::string::npos) << r.err;
+  EXPECT_EQ(m4["totals"]["composited"], 3);
+  r = runAobake("assemble " + q(l3) + " -o " + q(k.dir / "new") + " --previous " + q(k.dir / "new" / "manifest.json") + " --json -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(json::parse(r.out)["previous"]["used"], false);
+  EXPECT_EQ(json::parse(r.out)["totals"]["composited"], 3);
+}
+
 TEST(Assembly, ManifestNamesNeighboursAndCounts) {
   Kit k = bakeKit("asm-manifest", 2.0f, 12);
   fs::path layout = writeLayout(k, "level.json", json::array({instance("floor", "floor", glm::dmat4(1.0)),

@@ -188,6 +188,10 @@ TEST(RuntimeC, MovesAndRemovalsMarkExactlyWhatTheyReach) {
   // Removing the wall marks the floor; the wall's id is gone.
   ASSERT_EQ(aobake_runtime_remove_instance(rt, wall), AOBAKE_OK);
   EXPECT_EQ(dirty(rt), (std::vector<int>{floor}));
+  // mark_clean clears the marks (a level restored with current maps).
+  ASSERT_EQ(aobake_runtime_mark_clean(rt), AOBAKE_OK);
+  EXPECT_TRUE(dirty(rt).empty());
+  EXPECT_EQ(aobake_runtime_mark_clean(nullptr), AOBAKE_ERROR_ARGUMENT);
   int b = -1;
   EXPECT_EQ(aobake_runtime_instance_block(rt, wall, &b), AOBAKE_ERROR_ARGUMENT);
   aobake_runtime_destroy(rt);

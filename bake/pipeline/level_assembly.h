@@ -27,6 +27,12 @@ struct AssembleOptions {
   std::filesystem::path tclipFile;  // a table from `aobake tclip` read bilinearly; empty = the closed form
   bool gltf = false;                // also write level.gltf (+ level.bin)
   bool glb = false;                 // also write level.glb (maps embedded)
+  // --previous: an earlier run's manifest.json. When its settings match, only the instances whose
+  // neighbourhood changed since (moved, added, removed, or a block rebaked: Runtime's dirty marks) are
+  // composited; the others keep that run's maps (copied when it wrote them to another folder). The
+  // maps equal a full run's bit for bit. Settings that differ, or a manifest without the record of
+  // matrices and block hashes, assemble everything (the manifest says why).
+  std::filesystem::path previous;
   std::string commandLine;
 };
 

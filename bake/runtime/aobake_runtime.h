@@ -123,6 +123,8 @@ AOBAKE_API aobake_status aobake_runtime_load_layout(aobake_runtime* rt, const ch
 /* Instances whose map may have changed since they were last composited, ascending: ids gets up to
  * capacity of them, count how many there are (call with capacity 0 to size the array). */
 AOBAKE_API aobake_status aobake_runtime_dirty(const aobake_runtime* rt, int* ids, size_t capacity, size_t* count);
+/* Clears every dirty mark: for a level restored with maps that are current (e.g. from the engine's cache). */
+AOBAKE_API aobake_status aobake_runtime_mark_clean(aobake_runtime* rt);
 
 /* Composites instances[0..n) into outputs[k] (each width*height floats of its block). */
 AOBAKE_API aobake_status aobake_runtime_composite(aobake_runtime* rt, const int* instances, size_t n,

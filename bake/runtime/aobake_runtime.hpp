@@ -95,6 +95,8 @@ class Level {
     check(aobake_runtime_dirty(rt_, ids.data(), ids.size(), &n));
     return ids;
   }
+  // Clears every dirty mark (a level restored with current maps).
+  void markClean() { check(aobake_runtime_mark_clean(rt_)); }
   // One instance's map (width * height of its block).
   std::vector<float> composite(int instance) {
     const auto [w, h] = blockSize(instanceBlock(instance));

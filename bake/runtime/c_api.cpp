@@ -252,6 +252,11 @@ aobake_status aobake_runtime_dirty(const aobake_runtime* rt, int* ids, size_t ca
   });
 }
 
+aobake_status aobake_runtime_mark_clean(aobake_runtime* rt) {
+  if (!rt) return AOBAKE_ERROR_ARGUMENT;
+  return guarded(rt, [&] { rt->rt.markClean(); });
+}
+
 aobake_status aobake_runtime_composite(aobake_runtime* rt, const int* instances, size_t n, float* const* outputs) {
   if (!rt) return AOBAKE_ERROR_ARGUMENT;
   return guarded(rt, [&] {

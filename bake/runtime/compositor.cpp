@@ -60,7 +60,7 @@ double similarityScale(const glm::dmat3& m) {
   return s;
 }
 
-// For every instance with a grid (and directions), which other instance's solid each of its grid points
+// For every instance with a grid (and directions) that `need` marks, which other instance's solid each of its grid points
 // lies in: that instance's nearest grid point is an interior point (filled: A > 0, no direction, DESIGN.md
 // 3.4). Stored compactly, one byte per point (the lookups read it beside A and d): 0 = none, s = the
 // instance list[s - 1]. Only the grid points inside the box of another block's interior points are
@@ -78,7 +78,7 @@ struct GridOwners {
 std::vector<GridOwners> gridPointOwners(const std::vector<CompositeBlock>& blocks,
                                         const std::vector<CompositeInstance>& instances,
                                         const std::vector<Box3>& gridBoxes, const BoxIndex& index,
-                                        const ParallelFor& parallel) {
+                                        const std::vector<char>& need, const ParallelFor& parallel) {
   // Per block: the block-space box of its grid's interior points, grown by half a cell (the nearest
   // grid point of a position within it may be interior).
   std::vector<Box3> interiorBox(blocks.size());
@@ -101,7 +101,7 @@ std::vector<GridOwners> gridPointOwners(const std::vector<CompositeBlock>& block
   std::vector<GridOwners> owners(instances.size());
   auto ownersOf = [&](size_t j) {
     const AoGrid* g = blocks[instances[j].block].grid;
-    if (!g || !g->hasDirection || gridBoxes[j].empty()) return;
+    if (!need[j] || !g || !g->hasDirection || gridBoxes[j].empty()) return;
     std::vector<uint32_t> owner;  // per grid point: the instance, UINT32_MAX = none
     for (uint32_t k : index.overlapping(gridBoxes[j])) {
       const int kb = instances[k].block;
@@ -181,10 +181,6 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
     if (g) gridBoxes[i] = transformBox(g->bounds, instances[i].transform);
   }
   BoxIndex index(gridBoxes);
-  const std::vector<GridOwners> owners = opt.lookup == GridLookup::Plane
-                                             ? gridPointOwners(blocks, instances, gridBoxes, index, opt.parallel)
-                                             : std::vector<GridOwners>(instances.size());
-
   std::vector<size_t> order;
   if (opt.only) {
     order = *opt.only;
@@ -195,6 +191,15 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
     order.resize(instances.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   }
+  // Owner tables only for the grids that the instances composited here read (all of them for a whole level).
+  std::vector<char> need(instances.size(), opt.only ? 0 : 1);
+  if (opt.only)
+    for (size_t i : order)
+      if (!texelBounds[instances[i].block].empty())
+        for (uint32_t j : index.overlapping(transformBox(texelBounds[instances[i].block], instances[i].transform))) need[j] = 1;
+  const std::vector<GridOwners> owners = opt.lookup == GridLookup::Plane
+                                             ? gridPointOwners(blocks, instances, gridBoxes, index, need, opt.parallel)
+                                             : std::vector<GridOwners>(instances.size());
   size_t totalTexels = 0;
   for (size_t i : order) totalTexels += size_t(blocks[instances[i].block].height);
   ProgressTracker tracker(progress, "assembly", totalTexels);

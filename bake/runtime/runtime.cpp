@@ -12,7 +12,7 @@ namespace fs = std::filesystem;
 
 namespace aobake {
 
-int Runtime::addLoadedBlock(BakedBlock&& b) {
+int Runtime::addBlock(BakedBlock&& b) {
   if (findBlock(b.name) >= 0) throw InputError("block \"" + b.name + "\" is loaded already");
   if (!blocks_.empty()) requireSameDistance(blocks_[0], b, "block \"" + b.name + "\"");
   Box3 tb;
@@ -30,7 +30,7 @@ int Runtime::addLoadedBlock(BakedBlock&& b) {
 }
 
 int Runtime::loadBlock(const fs::path& report, const std::string& name) {
-  return addLoadedBlock(readBakedBlock(report, true, name));
+  return addBlock(readBakedBlock(report, true, name));
 }
 
 int Runtime::addBlock(const BlockData& d) {
@@ -70,7 +70,7 @@ int Runtime::addBlock(const BlockData& d) {
         throw InputError("block \"" + d.name + "\": grid point " + std::to_string(n) + " is not a finite occlusion in [0, 1]");
     b.grid = g;
   }
-  return addLoadedBlock(std::move(b));
+  return addBlock(std::move(b));
 }
 
 const BakedBlock& Runtime::block(int id) const {
@@ -115,12 +115,27 @@ int Runtime::findInstance(const std::string& name) const {
 
 void Runtime::markAround(const Instance& changed) {
   const BakedBlock& B = blocks_[size_t(changed.block)];
-  if (!B.hasGrid) return;  // it casts nothing on the others
-  Box3 region = transformBox(B.grid.bounds, changed.transform);
+  if (B.hasGrid) markRegion(transformBox(B.grid.bounds, changed.transform));  // else it casts nothing on the others
+}
+
+void Runtime::markRegion(const Box3& world) {
+  if (world.empty()) return;
+  Box3 region = world;
   const float grow = float(maxCell_);
   region.lo -= glm::vec3(grow), region.hi += glm::vec3(grow);
   for (Instance& o : instances_)
     if (o.alive && !o.dirty && region.overlaps(transformBox(texelBounds_[size_t(o.block)], o.transform))) o.dirty = true;
+}
+
+void Runtime::markClean() {
+  for (Instance& o : instances_) o.dirty = false;
+}
+
+Box3 Runtime::gridBox(int instance) const {
+  checkInstance(instance);
+  const Instance& in = instances_[size_t(instance)];
+  const BakedBlock& B = blocks_[size_t(in.block)];
+  return B.hasGrid ? transformBox(B.grid.bounds, in.transform) : Box3{};
 }
 
 int Runtime::addInstance(int block, const glm::dmat4& transform, const std::string& name) {

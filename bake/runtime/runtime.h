@@ -51,6 +51,8 @@ class Runtime {
   // Reads NAME.bake.json and the maps and grid it lists; returns the block's id. `name` empty: the report's.
   int loadBlock(const std::filesystem::path& report, const std::string& name = "");
   int addBlock(const BlockData& data);
+  // A block read already (readBakedBlock; its grid required for it to cast on others): moved in.
+  int addBlock(BakedBlock&& block);
   size_t blockCount() const { return blocks_.size(); }
   const BakedBlock& block(int id) const;
   // The id of the block of that name, or -1.
@@ -73,6 +75,14 @@ class Runtime {
 
   // Instances whose map may have changed since they were last composited (ascending).
   std::vector<int> dirty() const;
+  // Clears every mark: for a level restored with maps that are current (e.g. from a cache or an earlier
+  // run's manifest, as `aobake assemble --previous` does).
+  void markClean();
+  // Marks every instance whose texels lie within this world box grown by the largest grid cell: what a
+  // change there can reach (a removed instance of a block that is no longer loaded, given its old box).
+  void markRegion(const Box3& world);
+  // The instance's world grid box (empty when its block has no grid: it casts on nothing).
+  Box3 gridBox(int instance) const;
 
   // Composites these instances; sink(id, V) gets each map (W*H floats of its block, valid during the
   // call), ascending by id. Clears their dirty marks.
@@ -94,7 +104,6 @@ class Runtime {
     bool alive = false;
     bool dirty = false;
   };
-  int addLoadedBlock(BakedBlock&& b);
   void markAround(const Instance& changed);
   void checkInstance(int instance) const;
   std::vector<BakedBlock> blocks_;
