@@ -1,11 +1,13 @@
 // `aobake bake IN... -o DIR`: bake every input block's maps (bake/block_bake.h).
 #include <cstdio>
 #include <filesystem>
+#include <algorithm>
 #include <set>
 
 #include <nlohmann/json.hpp>
 
 #include "bake/pipeline/block_bake.h"
+#include "bake/pipeline/shard.h"
 #include "bake/runtime/errors.h"
 #include "cli/commands.h"
 #include "cli/terminal.h"
@@ -19,7 +21,7 @@ namespace {
 
 struct BakeArgs {
   std::vector<std::string> inputs;
-  std::string outDir, layout;
+  std::string outDir, layout, shard, depfile;
   std::string distance = "1.0";
   int threads = 0;
   bool json = false, quiet = false, noGrid = false, noDirection = false;
@@ -67,6 +69,18 @@ int runBake(BakeArgs& a, const Context& ctx) {
     std::string n = blockName(fs::u8path(in));
     if (!names.insert(n).second)
       throw UsageError("two inputs have the block name \"" + n + "\"; their outputs would collide in " + a.outDir);
+  }
+  if (!a.shard.empty()) {
+    // This process's share: the inputs sorted by block name, every N-th from I.
+    const Shard sh = parseShard(a.shard);
+    std::vector<std::string> sorted = a.inputs, mine;
+    std::sort(sorted.begin(), sorted.end(), [](const std::string& x, const std::string& y) {
+      return blockName(fs::u8path(x)) < blockName(fs::u8path(y));
+    });
+    for (size_t k = 0; k < sorted.size(); ++k)
+      if (sh.takes(k)) mine.push_back(sorted[k]);
+    term.info("shard " + sh.name() + ": baking " + std::to_string(mine.size()) + " of " + std::to_string(sorted.size()) + " blocks");
+    a.inputs = mine;
   }
   nlohmann::json all = nlohmann::json::array();
   int code = 0;
@@ -151,6 +165,13 @@ Runner addBakeCommand(CLI::App& app) {
   c->add_option("--grid-margin", a->opt.gridMargin,
                 "With --distance inf: grid box growth per side, relative to the block's largest extent")
       ->default_val(d.gridMargin);
+  c->add_option("--shard", a->shard,
+                "I/N: bake only this process's share, every N-th block from I in order of block name (a farm's array "
+                "task; the N shards' outputs equal one run's)");
+  c->add_option("--isa", a->opt.isa,
+                "Pin the instruction set of Embree's kernels (sse2, sse4.2, avx, avx2, avx512; default: the best the CPU has). "
+                "Maps are bit-identical across them (README, Baking on a farm); recorded in the report")
+      ->check(CLI::IsMember({"sse2", "sse4.2", "avx", "avx2", "avx512"}));
   c->add_option("--layout", a->layout, "Bake only the inputs this layout uses (matched by block name)");
   c->add_flag("--json", a->json, "Print the reports as JSON on stdout");
   c->add_flag("-q,--quiet", a->quiet, "Print errors only");

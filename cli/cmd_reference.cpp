@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "bake/runtime/errors.h"
+#include "bake/runtime/file_io.h"
 #include "bake/pipeline/reference_bake.h"
 #include "cli/commands.h"
 #include "cli/terminal.h"
@@ -13,9 +14,9 @@ namespace aobake::cli {
 namespace {
 
 struct ReferenceArgs {
-  std::string layout, outDir;
+  std::string layout, outDir, shard;
   int threads = 0;
-  bool json = false, quiet = false;
+  bool json = false, quiet = false, merge = false;
   ReferenceOptions opt;
 };
 
@@ -23,6 +24,15 @@ int runReference(ReferenceArgs& a, const Context& ctx) {
   setThreads(a.threads);
   Terminal term(a.quiet);
   a.opt.commandLine = ctx.commandLine;
+  if (!a.shard.empty()) a.opt.shard = parseShard(a.shard);
+  if (a.merge) {
+    nlohmann::json m = mergeReferenceShards(fs::u8path(a.layout), fs::u8path(a.outDir), a.opt,
+                                            [&](const std::string& l) { term.warn(l); });
+    term.info("reference: merged the manifests of " + std::to_string(m["totals"]["instances"].get<size_t>()) +
+              " instances into " + pathString(fs::u8path(a.outDir) / "manifest.json"));
+    if (a.json) std::printf("%s\n", m.dump(2).c_str());
+    return 0;
+  }
   nlohmann::json m = referenceLevel(fs::u8path(a.layout), fs::u8path(a.outDir), a.opt, term.progress("reference"),
                                     [&](const std::string& l) { term.warn(l); });
   term.endProgress();
@@ -50,6 +60,8 @@ Runner addReferenceCommand(CLI::App& app) {
             "is 0 and INSTANCE.hidden.exr (Y = 1) marks it; the manifest counts hidden, contact and enclosed texels, and\n"
             "'aobake compare' leaves hidden texels out of its visible figures. The contact distance is --contact times D\n"
             "(times the block's size when D is unbounded); --contact 0 keeps the literal AO of every texel.\n\n"
+            "Shards (a farm): N processes run '--shard I/N' into the same DIR, then '--merge' writes manifest.json; the maps\n"
+            "are byte-identical to one run's and the manifest differs only in its timings.\n\n"
             "Example:\n  aobake reference samples/layouts/room.json -o out/room_reference --samples 512\n");
   c->add_option("layout", a->layout, "Layout file (JSON)")->required();
   c->add_option("-o,--output", a->outDir, "Output folder")->required();
@@ -62,6 +74,13 @@ Runner addReferenceCommand(CLI::App& app) {
       ->default_val(0.01);
   c->add_flag("--gltf", a->opt.gltf, "Also write level.gltf: the level with each instance's reference map as its occlusionTexture");
   c->add_flag("--glb", a->opt.glb, "Also write level.glb: the same as one file with every map embedded");
+  auto* shard = c->add_option("--shard", a->shard,
+                               "I/N: trace only the instances k with k mod N = I (layout order) and write "
+                               "manifest.shard-I-of-N.json; join the N shards with --merge");
+  c->add_flag("--merge", a->merge, "Join the shard manifests in DIR into manifest.json (with --gltf / --glb the level)")
+      ->excludes(shard);
+  c->add_option("--isa", a->opt.isa, "Pin the instruction set of Embree's kernels (sse2, sse4.2, avx, avx2, avx512)")
+      ->check(CLI::IsMember({"sse2", "sse4.2", "avx", "avx2", "avx512"}));
   c->add_option("--threads", a->threads, "Worker threads (0 = all cores)")->default_val(0);
   c->add_flag("--json", a->json, "Print the manifest as JSON on stdout");
   c->add_flag("-q,--quiet", a->quiet, "Print errors only");

@@ -64,6 +64,13 @@ int main(int argc, char** argv) {
   cli::Context ctx;
   for (int i = 0; i < argc; ++i) {
     std::string a = argv[i];
+    // The command recorded in outputs leaves out --shard I/N: a shard's outputs are those of the whole
+    // run (README, Baking on a farm), byte for byte.
+    if (a == "--shard" && i + 1 < argc) {
+      ++i;
+      continue;
+    }
+    if (a.rfind("--shard=", 0) == 0) continue;
     bool quote = a.empty() || a.find_first_of(" \t\"'\\$") != std::string::npos;
     ctx.commandLine += (i ? " " : "") + (quote ? "'" + a + "'" : a);
   }

@@ -33,6 +33,7 @@ aobake_test(test_preview)
 aobake_test(test_malformed)
 aobake_test(test_seams)
 aobake_test(test_runtime)
+aobake_test(test_farm)
 
 # Benchmarks: print figures, not run by ctest.
 if(AOBAKE_BENCHMARKS)

@@ -8,5 +8,6 @@ add_library(aobake_pipeline STATIC
   preview_cameras.cpp
   memory_budget.cpp
   map_compare.cpp
+  shard.cpp
 )
 target_link_libraries(aobake_pipeline PUBLIC aobake_trace aobake_formats aobake_uv)

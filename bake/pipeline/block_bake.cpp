@@ -188,6 +188,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
     lastLap = now;
   };
   validate(o);
+  setEmbreeIsa(o.isa);
   BlockBakeResult res;
   res.name = blockName(input);
   const std::string& name = res.name;
@@ -417,6 +418,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
   rep["uvQuality"] = uvQualityJson(quality);
   rep["command"] = o.commandLine;
   rep["parameters"] = params;
+  rep["isa"] = o.isa.empty() ? "auto" : o.isa;  // not in the key: maps are bit-identical across ISAs (README)
   rep["outputs"] = outputs;
   rep["mesh"] = {{"triangles", mesh.triangles.size()},
                  {"vertices", mesh.positions.size()},

@@ -41,6 +41,10 @@ struct BakeOptions {
   int gridSamples = 1024;      // full-sphere rays per grid point
   bool gridDirection = true;   // store the average occluded direction (X, Y, Z)
   float gridMargin = 0.5f;     // with distance = inf: box growth per side, relative to the block's size
+  // --isa: the instruction set Embree's kernels use (bake/trace/ray_scene.h setEmbreeIsa); "" = the best
+  // the CPU has. Recorded in the report; not part of the up-to-date key, as maps measured bit-identical
+  // across sse2, sse4.2, avx, avx2 and avx512 (tests/test_farm.cpp checks it on the machine it runs on).
+  std::string isa;
   std::string commandLine;     // recorded in every output's header
 };
 

@@ -1,8 +1,11 @@
 // Reference bake: see reference_bake.h.
 #include "bake/pipeline/reference_bake.h"
+#include "bake/trace/ray_scene.h"
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <map>
 #include <memory>
 #include <set>
 
@@ -45,9 +48,17 @@ struct RefBlock {
 
 }  // namespace
 
+namespace {
+// What level.gltf's asset.extras.aobake says about reference maps.
+json referenceAbout(const json& m) {
+  return {{"maps", "reference"}, {"contactFraction", m["contactFraction"]}, {"distance", m["distance"]}};
+}
+}  // namespace
+
 json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const ReferenceOptions& opt,
                     const ProgressFn& progress, const LogFn& log) {
   auto t0 = std::chrono::steady_clock::now();
+  setEmbreeIsa(opt.isa);
   Layout layout = readLayout(layoutFile);
   const std::string lname = pathString(layoutFile);
   if (opt.samples < 0 || opt.targetError < 0) throw InputError("--samples and --target-error must be positive");
@@ -125,7 +136,10 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
   uint64_t rays = 0;
   size_t hiddenTotal = 0, contactTotal = 0, enclosedTotal = 0;
   double traceSeconds = 0, probeSeconds = 0;
+  size_t traced = 0;
   for (size_t i = 0; i < layout.instances.size(); ++i) {
+    if (!opt.shard.takes(i)) continue;
+    ++traced;
     const LayoutInstance& li = layout.instances[i];
     RefBlock& B = blocks[li.blockIndex];
     AoTarget target;
@@ -225,15 +239,107 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
   m["blocks"] = bl;
   m["instances"] = std::move(instances);
   m["contactFraction"] = opt.contactFraction;
-  m["totals"] = {{"instances", layout.instances.size()}, {"written", layout.instances.size()}, {"rays", rays},
+  m["totals"] = {{"instances", layout.instances.size()}, {"written", traced}, {"rays", rays},
                  {"hiddenTexels", hiddenTotal}, {"contactTexels", contactTotal}, {"enclosedTexels", enclosedTotal}};
   m["traceSeconds"] = traceSeconds;
   m["probeSeconds"] = probeSeconds;
   m["raysPerSecond"] = traceSeconds > 0 ? double(rays) / traceSeconds : 0.0;
+  if (!opt.shard.whole()) {
+    // A share of the level: its own manifest, joined by mergeReferenceShards.
+    m["shard"] = {{"index", opt.shard.index}, {"count", opt.shard.count}};
+    m["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    writeTextAtomically(outDir / shardManifestName(opt.shard), m.dump(2) + "\n");
+    return m;
+  }
   std::vector<const BakedBlock*> baked(blocks.size());
   for (size_t b = 0; b < blocks.size(); ++b) baked[b] = &blocks[b].baked;
-  const json about = {{"maps", "reference"}, {"contactFraction", opt.contactFraction}, {"distance", m["distance"]}};
-  writeLevelManifest(m, outDir, layout, baked, pngs, opt.gltf, opt.glb, about, log, t0);
+  writeLevelManifest(m, outDir, layout, baked, pngs, opt.gltf, opt.glb, referenceAbout(m), log, t0);
+  return m;
+}
+
+std::string shardManifestName(const Shard& s) {
+  return "manifest.shard-" + std::to_string(s.index) + "-of-" + std::to_string(s.count) + ".json";
+}
+
+json mergeReferenceShards(const fs::path& layoutFile, const fs::path& outDir, const ReferenceOptions& opt, const LogFn& log) {
+  auto t0 = std::chrono::steady_clock::now();
+  const Layout layout = readLayout(layoutFile);
+  const std::string dname = pathString(outDir);
+  // The shard manifests there: one count N, every index 0..N-1.
+  std::map<int, fs::path> files;
+  int count = 0;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(outDir, ec)) {
+    const std::string f = pathString(e.path().filename());
+    int i = 0, n = 0;
+    char tail = 0;
+    if (std::sscanf(f.c_str(), "manifest.shard-%d-of-%d.jso%c", &i, &n, &tail) != 3 || tail != 'n' ||
+        f != shardManifestName(Shard{i, n}))
+      continue;
+    if (count && n != count) throw InputError(dname + ": shard manifests of " + std::to_string(count) + " and of " +
+                                              std::to_string(n) + " shards; remove the stale ones");
+    count = n;
+    files[i] = e.path();
+  }
+  if (ec) throw InputError(dname + ": cannot list the folder: " + ec.message());
+  if (!count) throw InputError(dname + ": no shard manifests (manifest.shard-I-of-N.json) to merge");
+  for (int i = 0; i < count; ++i)
+    if (!files.count(i)) throw InputError(dname + ": " + shardManifestName(Shard{i, count}) + " missing (shard " +
+                                          std::to_string(i) + "/" + std::to_string(count) + " has not finished)");
+  std::vector<json> shards;
+  for (const auto& [i, f] : files) shards.push_back(readJsonFile(f));
+  // Everything but the shard's own part must agree: the same layout, blocks and settings.
+  auto common = [](json j) {
+    for (const char* k : {"instances", "totals", "traceSeconds", "probeSeconds", "raysPerSecond", "seconds", "shard"}) j.erase(k);
+    return j;
+  };
+  json m = common(shards[0]);
+  if (m.value("layout", "") != relativePathString(layoutFile, outDir))
+    throw InputError(pathString(files[0]) + ": a shard of " + m.value("layout", std::string("?")) + ", not of " +
+                     pathString(layoutFile));
+  for (int i = 1; i < count; ++i)
+    if (common(shards[size_t(i)]) != m)
+      throw InputError(pathString(files[i]) + ": its settings differ from " + pathString(files[0]) + "'s (layout, blocks, "
+                       "samples, contact distance or command)");
+  const size_t n = layout.instances.size();
+  json instances = json::array();
+  json totals = {{"instances", n}, {"written", 0}, {"rays", 0}, {"hiddenTexels", 0}, {"contactTexels", 0}, {"enclosedTexels", 0}};
+  double trace = 0, probe = 0, seconds = 0;
+  std::vector<size_t> next(size_t(count), 0);
+  std::vector<fs::path> pngs(n);
+  for (size_t k = 0; k < n; ++k) {
+    const size_t s = k % size_t(count);
+    const json& list = shards[s].at("instances");
+    if (next[s] >= list.size() || list[next[s]].at("name") != layout.instances[k].name)
+      throw InputError(pathString(files[int(s)]) + ": does not hold instance \"" + layout.instances[k].name +
+                       "\" where the layout puts it; the layout changed since the shards ran");
+    const json& e = list[next[s]++];
+    pngs[k] = outDir / fs::u8path(e.at("mapPng").get<std::string>());
+    instances.push_back(e);
+  }
+  for (size_t s = 0; s < size_t(count); ++s) {
+    if (next[s] != shards[s].at("instances").size())
+      throw InputError(pathString(files[int(s)]) + ": holds instances the layout does not have");
+    const json& t = shards[s].at("totals");
+    for (const char* k : {"written", "rays", "hiddenTexels", "contactTexels", "enclosedTexels"})
+      totals[k] = totals[k].get<uint64_t>() + t.at(k).get<uint64_t>();
+    trace += shards[s].at("traceSeconds").get<double>();
+    probe += shards[s].at("probeSeconds").get<double>();
+    seconds += shards[s].at("seconds").get<double>();
+  }
+  m["instances"] = std::move(instances);
+  m["totals"] = totals;
+  m["traceSeconds"] = trace;
+  m["probeSeconds"] = probe;
+  m["raysPerSecond"] = trace > 0 ? totals["rays"].get<double>() / trace : 0.0;
+  std::vector<BakedBlock> blocks;
+  for (const std::string& b : layout.blockNames) blocks.push_back(readBakedBlock(layout.blocks.at(b), false, b));
+  std::vector<const BakedBlock*> baked;
+  for (const auto& b : blocks) baked.push_back(&b);
+  writeLevelManifest(m, outDir, layout, baked, pngs, opt.gltf, opt.glb, referenceAbout(m), log, t0);
+  m["seconds"] = seconds + m["seconds"].get<double>();  // the shards' and the merge's
+  writeTextAtomically(outDir / "manifest.json", m.dump(2) + "\n");
+  for (const auto& [i, f] : files) fs::remove(f, ec);
   return m;
 }
 

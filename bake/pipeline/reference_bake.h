@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bake/pipeline/block_bake.h"
+#include "bake/pipeline/shard.h"
 
 namespace aobake {
 
@@ -33,10 +34,23 @@ struct ReferenceOptions {
                                   // 0 = no hidden texels (the literal AO of every texel)
   bool gltf = false;          // also write level.gltf (+ level.bin) with the reference maps
   bool glb = false;           // also write level.glb (maps embedded)
+  std::string isa;            // --isa: Embree's instruction set (BakeOptions::isa)
+  // --shard I/N: trace only the instances k with k mod N = I (layout order) and write their maps and
+  // manifest.shard-I-of-N.json instead of manifest.json (no level glTF); mergeReferenceShards joins them.
+  Shard shard;
   std::string commandLine;
 };
 
 nlohmann::json referenceLevel(const std::filesystem::path& layout, const std::filesystem::path& outDir,
                               const ReferenceOptions& opt, const ProgressFn& progress = {}, const LogFn& log = {});
+
+// `aobake reference LAYOUT -o DIR --merge`: joins the N shard manifests in DIR (all of 0..N-1, of this
+// layout, with the same settings) into manifest.json (and level.gltf / .glb with opt.gltf / glb), equal
+// to one run's but for its timings, and removes them. Throws InputError naming what is missing or differs.
+nlohmann::json mergeReferenceShards(const std::filesystem::path& layout, const std::filesystem::path& outDir,
+                                    const ReferenceOptions& opt, const LogFn& log = {});
+
+// The name a shard's manifest has: manifest.shard-I-of-N.json.
+std::string shardManifestName(const Shard& s);
 
 }  // namespace aobake

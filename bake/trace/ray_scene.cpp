@@ -1,5 +1,7 @@
 #include "bake/trace/ray_scene.h"
 
+#include <algorithm>
+#include <iterator>
 #include <mutex>
 
 #include "bake/runtime/errors.h"
@@ -9,6 +11,8 @@ namespace {
 
 std::mutex gEmbreeMutex;
 std::string gEmbreeError;
+std::string gEmbreeIsa;
+bool gDeviceMade = false;
 
 void onEmbreeError(void*, RTCError code, const char* str) {
   std::lock_guard<std::mutex> lock(gEmbreeMutex);
@@ -30,9 +34,26 @@ void backfaceFilter(const RTCFilterFunctionNArguments* args) {
 
 }  // namespace
 
+void setEmbreeIsa(const std::string& isa) {
+  static const char* const known[] = {"", "sse2", "sse4.2", "avx", "avx2", "avx512"};
+  if (std::find(std::begin(known), std::end(known), isa) == std::end(known))
+    throw UsageError("--isa " + isa + ": expected sse2, sse4.2, avx, avx2 or avx512");
+  std::lock_guard<std::mutex> lock(gEmbreeMutex);
+  if (gDeviceMade && isa != gEmbreeIsa) throw Error(ExitCode::Failure, "the Embree device exists already; set the ISA first");
+  gEmbreeIsa = isa;
+}
+
+const std::string& embreeIsa() { return gEmbreeIsa; }
+
 RTCDevice embreeDevice() {
   static RTCDevice device = [] {
-    RTCDevice d = rtcNewDevice(nullptr);
+    std::string config;
+    {
+      std::lock_guard<std::mutex> lock(gEmbreeMutex);
+      gDeviceMade = true;
+      if (!gEmbreeIsa.empty()) config = "isa=" + gEmbreeIsa;
+    }
+    RTCDevice d = rtcNewDevice(config.empty() ? nullptr : config.c_str());
     if (!d) throw Error(ExitCode::Failure, "cannot create the Embree device (error " +
                                                std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
     rtcSetDeviceErrorFunction(d, &onEmbreeError, nullptr);

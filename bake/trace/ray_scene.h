@@ -16,6 +16,12 @@ namespace aobake {
 
 // The process's Embree device (created on first use). Throws Error if Embree reported an error.
 RTCDevice embreeDevice();
+// Pins the instruction set Embree's kernels use ("sse2", "sse4.2", "avx", "avx2", "avx512"; "" = the
+// best the CPU has, Embree's default) before the device is first used: --isa. Throws UsageError for
+// another name, Error when the device exists already with another setting.
+void setEmbreeIsa(const std::string& isa);
+// What setEmbreeIsa asked for ("" = Embree's choice).
+const std::string& embreeIsa();
 // Throws Error with Embree's last message if one was reported since the previous call.
 void checkEmbree(const char* what);
 
