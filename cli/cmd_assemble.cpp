@@ -12,7 +12,7 @@ namespace aobake::cli {
 namespace {
 
 struct AssembleArgs {
-  std::string layout, outDir, tclip, previous, model = "cone", lookup = "plane";
+  std::string layout, outDir, tclip, previous, depfile, model = "cone", lookup = "plane";
   double lookupOffset = 0.0;
   bool noDirection = false, diagnostics = false, gltf = false, glb = false, json = false, quiet = false;
   int threads = 0;
@@ -30,6 +30,7 @@ int runAssemble(const AssembleArgs& a, const Context& ctx) {
   o.gltf = a.gltf;
   o.glb = a.glb;
   o.previous = fs::u8path(a.previous);
+  o.depfile = fs::u8path(a.depfile);
   o.commandLine = ctx.commandLine;
   nlohmann::json m = assembleLevel(fs::u8path(a.layout), fs::u8path(a.outDir), o, term.progress("assemble"),
                                    [&](const std::string& l) { term.warn(l); });
@@ -89,6 +90,9 @@ Runner addAssembleCommand(CLI::App& app) {
               "(within one grid cell of their solid) and the neighbours that occluded it");
   c->add_option("--previous", a->previous,
                 "An earlier run's manifest.json: composite only the instances whose neighbourhood changed since");
+  c->add_option("--depfile", a->depfile,
+                "Write a Makefile-syntax dependency file: DIR/manifest.json depends on the layout and every report, map and "
+                "grid it read (for Ninja deps = gcc, Make, CMake DEPFILE)");
   c->add_flag("--gltf", a->gltf, "Also write level.gltf: the level with each instance's map as its occlusionTexture");
   c->add_flag("--glb", a->glb, "Also write level.glb: the same level as one file with every map embedded");
   c->add_option("--threads", a->threads, "Worker threads (0 = all cores)")->default_val(0);

@@ -11,6 +11,7 @@
 #include "bake/runtime/errors.h"
 #include "cli/commands.h"
 #include "cli/terminal.h"
+#include "formats/depfile.h"
 #include "formats/file_util.h"
 #include "bake/runtime/layout.h"
 
@@ -84,6 +85,7 @@ int runBake(BakeArgs& a, const Context& ctx) {
   }
   nlohmann::json all = nlohmann::json::array();
   int code = 0;
+  std::vector<DepfileRule> deps;
   for (const auto& in : a.inputs) {
     const fs::path input = fs::u8path(in);
     try {
@@ -101,6 +103,12 @@ int runBake(BakeArgs& a, const Context& ctx) {
                       ao["rmsError"].get<double>(), ao["maxError"].get<double>());
         term.info(line);
       }
+      if (!a.depfile.empty()) {
+        deps.push_back({r.reportFile, r.inputs});
+        // Up to date by content, though an input's time changed: the outputs become newer than it, as
+        // the build system that ran this expects.
+        if (r.skipped) touchFiles(r.outputs);
+      }
       nlohmann::json entry = r.report;
       entry["status"] = r.skipped ? "up-to-date" : "baked";
       all.push_back(entry);
@@ -115,6 +123,7 @@ int runBake(BakeArgs& a, const Context& ctx) {
       if (code == 0) code = int(e.code);
     }
   }
+  if (!a.depfile.empty()) writeDepfile(fs::u8path(a.depfile), deps);
   if (a.json) std::printf("%s\n", all.dump(2).c_str());
   return code;
 }
@@ -165,6 +174,9 @@ Runner addBakeCommand(CLI::App& app) {
   c->add_option("--grid-margin", a->opt.gridMargin,
                 "With --distance inf: grid box growth per side, relative to the block's largest extent")
       ->default_val(d.gridMargin);
+  c->add_option("--depfile", a->depfile,
+                "Write a Makefile-syntax dependency file: per block, NAME.bake.json depends on its glTF, buffers and images "
+                "(for Ninja deps = gcc, Make, CMake DEPFILE); an up-to-date block's outputs get the current time");
   c->add_option("--shard", a->shard,
                 "I/N: bake only this process's share, every N-th block from I in order of block name (a farm's array "
                 "task; the N shards' outputs equal one run's)");

@@ -54,3 +54,9 @@ endif()
 add_test(NAME RuntimeInstall.ExamplesMatchAssemble
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_install.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} $<TARGET_FILE:aobake>)
 set_tests_properties(RuntimeInstall.ExamplesMatchAssemble PROPERTIES TIMEOUT 600)
+
+# A game project's Ninja build with the installed aobake_bake_blocks / aobake_assemble_level: a no-op
+# rebuild runs nothing; a touched .bin bakes one block and assembles the levels that use it.
+add_test(NAME BuildSystem.NinjaRebuildsExactlyWhatChanged
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_build_system.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(BuildSystem.NinjaRebuildsExactlyWhatChanged PROPERTIES TIMEOUT 300)

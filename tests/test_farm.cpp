@@ -1,6 +1,7 @@
-// Bake farms (README "Baking on a farm"): shards of `bake` and `reference` run as separate processes give
-// the outputs of one run byte for byte (reports and manifests: all but their timings); a merge refuses an
-// incomplete or mixed set of shards; and Embree's instruction set does not change a single map value.
+// Bake farms and build systems (README "Baking on a farm"): shards of `bake` and `reference` run as
+// separate processes give the outputs of one run byte for byte (reports and manifests: all but their
+// timings); a merge refuses an incomplete set of shards; Embree's instruction set does not change a
+// single map value; depfiles name every input, with paths escaped as Make and Ninja read them.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -160,4 +161,46 @@ TEST(Farm, MapsAreBitIdenticalAcrossEmbreeInstructionSets) {
   }
   EXPECT_GT(values, 100000u);
   EXPECT_EQ(runAobake("bake " + in + " -o " + q(d / "bad") + " --isa neon").code, 2);
+}
+
+TEST(Farm, DepfilesNameEveryInputWithEscapedPaths) {
+  const fs::path d = scratchDir("farm-depfile") / "a b#c$d";
+  fs::create_directories(d);
+  // A .gltf with an external buffer: its depfile rule names both.
+  BlockMesh m;
+  addQuad(m, {0, 0, 0}, {1, 0, 0}, {0, 0, 1}, {0, 0, 1, 1});
+  writeGlb(d / "quad.glb", m);
+  {  // the GLB's JSON chunk as quad.gltf, its BIN chunk as quad.bin
+    const std::string glb = readAll(d / "quad.glb");
+    uint32_t n = 0, b = 0;
+    std::memcpy(&n, glb.data() + 12, 4);
+    std::memcpy(&b, glb.data() + 20 + n, 4);
+    json doc = json::parse(glb.substr(20, n));
+    doc["buffers"][0]["uri"] = "quad.bin";
+    writeText(d / "quad.gltf", doc.dump());
+    writeText(d / "quad.bin", glb.substr(28 + n, b));
+  }
+  const fs::path dep = d / "bake.d";
+  RunResult r = runAobake("bake " + q(d / "quad.gltf") + " -o " + q(d / "out") + " --resolution 16 --samples 8 --grid 4 -q --depfile " + q(dep));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string esc = "a\\ b\\#c$$d";  // the folder "a b#c$d" as Make and Ninja read it
+  const std::string text = readAll(dep);
+  EXPECT_NE(text.find(esc + "/out/quad.bake.json:"), std::string::npos) << text;
+  EXPECT_NE(text.find(esc + "/quad.gltf"), std::string::npos) << text;
+  EXPECT_NE(text.find(esc + "/quad.bin"), std::string::npos) << text;
+  // Up to date: the outputs get the current time (a build system's touched input is then older).
+  const auto before = fs::last_write_time(d / "out" / "quad.ao.exr");
+  fs::last_write_time(d / "out" / "quad.ao.exr", before - std::chrono::hours(1));
+  r = runAobake("bake " + q(d / "quad.gltf") + " -o " + q(d / "out") + " --resolution 16 --samples 8 --grid 4 -q --depfile " + q(dep));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_GE(fs::last_write_time(d / "out" / "quad.ao.exr"), before);
+  // assemble: the manifest depends on the layout and the report, maps and grid it read.
+  writeText(d / "level.json", json({{"version", 1}, {"blocks", {{"quad", "out/quad.bake.json"}}},
+                                    {"instances", json::array({{{"name", "q"}, {"block", "quad"}}})}}).dump());
+  r = runAobake("assemble " + q(d / "level.json") + " -o " + q(d / "lvl") + " -q --depfile " + q(d / "lvl.d"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string a = readAll(d / "lvl.d");
+  EXPECT_NE(a.find(esc + "/lvl/manifest.json:"), std::string::npos) << a;
+  for (const char* f : {"/level.json", "/out/quad.bake.json", "/out/quad.ao.exr", "/out/quad.grid.exr", "/out/quad.normal.exr"})
+    EXPECT_NE(a.find(esc + f), std::string::npos) << f << "\n" << a;
 }

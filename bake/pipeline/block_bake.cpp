@@ -209,9 +209,17 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
   lap("load");
   const fs::path jsonPath = outDir / fs::u8path(name + ".bake.json");
 
+  res.reportFile = jsonPath;
+  res.inputs = loaded.files;
+  auto listOutputs = [&] {
+    for (const auto& [key, file] : res.report.at("outputs").items()) res.outputs.push_back(outDir / fs::u8path(file.get<std::string>()));
+    if (res.report.contains("unwrap")) res.outputs.push_back(outDir / fs::u8path(name + ".unwrapped.glb"));
+    res.outputs.push_back(jsonPath);
+  };
   if (!o.force && upToDate(jsonPath, outDir, sourceHash, params)) {
     res.skipped = true;
     res.report = json::parse(std::ifstream(jsonPath));
+    listOutputs();
     return res;
   }
 
@@ -463,6 +471,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
   rep["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   writeTextAtomically(jsonPath, rep.dump(2) + "\n");
   res.report = std::move(rep);
+  listOutputs();
   return res;
 }
 

@@ -55,6 +55,9 @@ struct BlockBakeResult {
   std::string name;            // the block's name (its file stem)
   bool skipped = false;        // outputs were up to date
   nlohmann::json report;       // the content of NAME.bake.json
+  std::filesystem::path reportFile;             // DIR/NAME.bake.json
+  std::vector<std::filesystem::path> inputs;    // the files the block was read from (glTF, buffers, images)
+  std::vector<std::filesystem::path> outputs;   // every file the bake wrote (or found up to date), report last
 };
 
 // The parameters that determine a block's outputs (also what the up-to-date check compares).

@@ -10,6 +10,7 @@
 #include "formats/bake_report.h"
 #include "bake/runtime/baked_block.h"
 #include "bake/runtime/exr_io.h"
+#include "formats/depfile.h"
 #include "formats/file_util.h"
 #include "bake/runtime/layout.h"
 #include "bake/runtime/runtime.h"
@@ -510,6 +511,18 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
   const json about = {{"maps", "assembled"}, {"model", model}, {"lookup", lookup}, {"lookupOffset", opt.lookupOffset},
                       {"tclip", m["tclip"]}, {"distance", m["distance"]}};
   writeLevelManifest(m, outDir, layout, used, maps, opt.gltf, opt.glb, about, log, t0);
+  if (!opt.depfile.empty()) {
+    std::vector<fs::path> in{layoutFile};
+    for (const BakedBlock* B : used) {
+      in.push_back(B->report);
+      if (B->json.contains("outputs") && B->json["outputs"].is_object())
+        for (const auto& [k, v] : B->json["outputs"].items())
+          if (v.is_string()) in.push_back(B->report.parent_path() / fs::u8path(v.get<std::string>()));
+      if (opt.gltf || opt.glb) in.push_back(B->input);
+    }
+    if (!opt.tclipFile.empty()) in.push_back(opt.tclipFile);
+    writeDepfile(opt.depfile, {{outDir / "manifest.json", in}});
+  }
   return m;
 }
 

@@ -33,6 +33,9 @@ struct AssembleOptions {
   // maps equal a full run's bit for bit. Settings that differ, or a manifest without the record of
   // matrices and block hashes, assemble everything (the manifest says why).
   std::filesystem::path previous;
+  // --depfile: a Makefile-syntax dependency file, DIR/manifest.json depending on the layout, every
+  // block's report, maps and grid, the T_clip table, and with gltf/glb the blocks' glTF files.
+  std::filesystem::path depfile;
   std::string commandLine;
 };
 

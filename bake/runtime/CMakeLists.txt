@@ -59,7 +59,7 @@ configure_package_config_file(aobakeConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/aobakeConfigVersion.cmake
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/aobakeConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/aobakeConfigVersion.cmake
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/aobake)
+  ${PROJECT_SOURCE_DIR}/cmake/aobake_functions.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/aobake)
 if(AOBAKE_RUNTIME_TBB)
   set(AOBAKE_PC_REQUIRES_PRIVATE "OpenEXR Imath tbb")
 else()
