@@ -20,9 +20,11 @@
 #
 # Environment: SLURM_DEMO_TIMEOUT (seconds to wait for the jobs, default 600), KEEP_WORK=1.
 #
-# Time on the development machine (Debian 12 container, 2 cores), Slurm and munge already installed:
-# about 20 s end to end (local bake 0.6 s, farm run about 3 s, the rest is starting and stopping the
-# daemons); the first run on a fresh machine adds the apt-get install (about 1 to 2 minutes).
+# Time on the development machine (Debian 12 container under gVisor, 2 cores, Slurm 22.05.8), measured
+# end to end with `time`: about 13 s when Slurm and munge are installed (local bake 0.6 s, local
+# assemble 0.7 s, farm run about 4 s from submitting to both jobs done; the rest is starting and
+# stopping munged, slurmctld and slurmd, about 3 s each way); about 26 s on a fresh machine, with the
+# apt-get install of slurm-wlm and munge from a nearby Debian mirror.
 set -euo pipefail
 
 # ---- arguments and paths ------------------------------------------------------------------------
@@ -98,12 +100,26 @@ stop_pid() { # NAME PID
   wait_pid "$1" "$2"
 }
 
+# active_jobs JOBID...: "ID STATE" of those of the jobs (and array tasks) not yet ended.
+active_jobs() {
+  local ids
+  ids=$(tr ' ' ',' <<< "$*")
+  squeue -h -t all -j "$ids" -o "%i %T" 2> /dev/null |
+    grep -Ev ' (COMPLETED|FAILED|CANCELLED|TIMEOUT|NODE_FAIL|OUT_OF_MEMORY|PREEMPTED|BOOT_FAIL|DEADLINE)$' || true
+}
+
 cleanup() {
   local rc=$?
   set +e
   if [ -n "$jobs_to_cancel" ] && [ -n "$started_slurmctld" ]; then
+    # Cancel our jobs and wait (up to 30 s) until they have left the node: a job step whose
+    # slurmctld is gone would linger, retrying to report its end.
     # shellcheck disable=SC2086 # two job ids
     scancel $jobs_to_cancel 2> /dev/null
+    for i in $(seq 1 60); do
+      [ -z "$(active_jobs "$jobs_to_cancel")" ] && break
+      sleep 0.5
+    done
   fi
   # Both Slurm daemons at once (each takes a second or two), then munged, which they use.
   term_pid "$started_slurmd" "$started_slurmctld"
@@ -131,8 +147,12 @@ command -v munged > /dev/null || need+=(munge)
 if [ "${#need[@]}" -gt 0 ]; then
   say "installing ${need[*]} (apt-get)"
   export DEBIAN_FRONTEND=noninteractive
-  apt-get update -qq > /dev/null
-  apt-get install -y -qq --no-install-recommends "${need[@]}" > /dev/null
+  apt_log=$(mktemp /tmp/aobake-slurm-demo-apt.XXXXXX)
+  { apt-get update -q && apt-get install -y -q --no-install-recommends "${need[@]}"; } > "$apt_log" 2>&1 || {
+    tail -n 20 "$apt_log" >&2
+    die "apt-get install ${need[*]} failed (log: $apt_log)"
+  }
+  rm -f "$apt_log"
 fi
 slurm_version=$(slurmctld -V | awk '{print $NF}')
 
@@ -289,8 +309,7 @@ say "bake array job $bake_job (tasks 0-$((shards - 1))), assemble job $assemble_
 
 # Wait until no job of the two is pending, running or completing.
 while :; do
-  active=$(squeue -h -t all -j "$bake_job,$assemble_job" -o "%i %T" 2> /dev/null |
-    grep -Ev ' (COMPLETED|FAILED|CANCELLED|TIMEOUT|NODE_FAIL|OUT_OF_MEMORY|PREEMPTED|BOOT_FAIL|DEADLINE)$' || true)
+  active=$(active_jobs "$bake_job" "$assemble_job")
   [ -z "$active" ] && break
   if [ "$(elapsed "$t3" "$(now)" | cut -d. -f1)" -ge "$timeout_s" ]; then
     squeue -t all -j "$bake_job,$assemble_job" >&2 || true
@@ -308,7 +327,7 @@ bad=$(grep -v 'JobState=COMPLETED .*ExitCode=0:0' <<< "$job_states" || true)
 if [ -n "$bad" ]; then
   tail -n 20 "$work"/logs/*.log >&2 || true
   die "a job did not complete: $(while IFS= read -r l; do
-    grep -oE '(JobId|ArrayTaskId|JobState|Reason|ExitCode)=[^ ]+' <<< "$l" | tr '\n' ' '
+    grep -oE '\b(JobId|ArrayTaskId|JobState|Reason|ExitCode)=[^ ]+' <<< "$l" | tr '\n' ' '
     echo -n '; '
   done <<< "$bad")"
 fi
@@ -320,10 +339,15 @@ done
 say "all jobs completed in $t_farm s"
 
 # ---- compare ------------------------------------------------------------------------------------------
+# files_in DIR: the paths of the files below DIR, relative to it, sorted.
+files_in() {
+  (cd "$1" && find . -type f | sed 's#^\./##' | LC_ALL=C sort)
+}
+
 # compare_dirs LOCAL FARM: the same files; .json equal except timings, everything else byte for byte.
 compare_dirs() {
   local a=$1 b=$2 f
-  diff <(cd "$a" && find . -type f | LC_ALL=C sort) <(cd "$b" && find . -type f | LC_ALL=C sort) > "$work/filelist.diff" ||
+  diff <(files_in "$a") <(files_in "$b") > "$work/filelist.diff" ||
     die "the sets of files in $a and $b differ: $(cat "$work/filelist.diff")"
   binaries=0
   jsons=()
@@ -335,7 +359,7 @@ compare_dirs() {
         binaries=$((binaries + 1))
         ;;
     esac
-  done < <(cd "$a" && find . -type f | LC_ALL=C sort)
+  done < <(files_in "$a")
   /usr/bin/python3 - "$a" "$b" "${jsons[@]}" << 'PY' || die "JSON files of $b differ from the local ones (beyond timings)"
 import json, sys
 
@@ -436,5 +460,5 @@ aobake Slurm demo: OK
 $assignment
   bake outputs:    $bake_binaries maps and PNGs byte-identical, $bake_jsons reports equal except timings
   level:           $level_binaries maps and PNGs byte-identical, $level_jsons manifest equal except timings
-  total:           $(elapsed "$t_start" "$t_end") s (with starting Slurm)
+  total:           $(elapsed "$t_start" "$t_end") s (with starting Slurm; stopping it follows)
 EOF
