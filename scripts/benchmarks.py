@@ -129,9 +129,10 @@ def main():
     for r in rtb["models"]:
         md.append(f"| {r['model']} | {r['seconds']:.3f} | {r['evaluations']:.4g} | {r['evaluationsPerSecond']:.3g} |")
     md += ["",
-           f"Moving `{mv['instance']}` by 1 cm marks {mv['marked']} of {rtb['instances']} maps dirty; recompositing "
-           f"them takes {mv['seconds']:.3f} s against {mv['allSeconds']:.3f} s for every instance "
-           f"({mv['allSeconds'] / mv['seconds']:.1f}x). One call for one small instance (`{rtb['one']['instance']}`) "
+           f"Moving the crate `{mv['instance']}` by 1 cm marks {mv['marked']} of {rtb['instances']} maps dirty (the "
+           f"instances whose texels lie within its grid box, old and new place); recompositing them takes "
+           f"{mv['seconds']:.3f} s against {mv['allSeconds']:.3f} s for every instance ({mv['allSeconds'] / mv['seconds']:.1f}x; "
+           f"{1e3 * mv['seconds'] / mv['marked']:.2f} ms per map against {1e3 * mv['allSeconds'] / rtb['instances']:.2f}). One call for one small instance (`{rtb['one']['instance']}`) "
            f"takes {rtb['one']['seconds'] * 1000:.1f} ms (the fixed cost of a call: the owner tables of the grids it "
            "reads, the neighbour search).\n"]
     md.append("CI runs `scripts/benchmarks.py --check 0.8` (a 256 x 256 map and a 24-point grid), which fails when "
@@ -146,6 +147,10 @@ def main():
             f"**{m['ratio']:.3f}**. `build/tests/bench_grid_bake` does the same for a {g['points']:,}-point grid "
             f"({g['samples']} rays per point): {g['baker']['raysPerSecond']:.3g} rays/s against "
             f"{g['plain']['raysPerSecond']:.3g}, ratio **{g['ratio']:.3f}** (the fill and renormalization included). "
+            f" The run-time library (`build/tests/bench_runtime`, the sample dungeon, {rtb['instances']} instances at "
+            f"{rtb['resolution']} x {rtb['resolution']}) composites {rtb['models'][0]['evaluationsPerSecond']:.3g} "
+            f"texel-neighbour evaluations/s with the default cone model and plane lookup; moving one crate by 1 cm "
+            f"marks {mv['marked']} maps, recomposited in {mv['seconds']:.3f} s against {mv['allSeconds']:.3f} s for all. "
             "Details in `docs/benchmarks.md`; `scripts/benchmarks.py` regenerates both.")
     readme = os.path.join(ROOT, "README.md")
     with open(readme) as f:

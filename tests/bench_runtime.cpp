@@ -1,7 +1,7 @@
 // Benchmark: the run-time library (aobake::Runtime, what the C API wraps) on the sample dungeon. Bakes
 // the sample kit small (128 x 128, 64 samples, 32-point grids), loads samples/layouts/dungeon.json's
 // instances, and prints per model (cone, simple; plane lookup) the seconds to composite every instance
-// and the texel-neighbour evaluations per second; then moves one floor tile by 1 cm and prints how many
+// and the texel-neighbour evaluations per second; then moves one crate by 1 cm and prints how many
 // maps the change marks and the seconds to recomposite them against compositing everything, and the
 // seconds of a call for one small instance (the fixed cost of a call).
 //   bench_runtime [--json]   (--json: the same figures as one JSON object, for scripts/benchmarks.py)
@@ -61,17 +61,19 @@ int main(int argc, char** argv) {
                            {"evaluations", evals}, {"evaluationsPerSecond", double(evals) / s}});
   }
   rt.options.model = OcclusionModel::Cone;
-  const int moved = rt.findInstance("floor-0-0-0");
+  const char* const movedName = "crate-hall-0-a";
+  const int moved = rt.findInstance(movedName);
   glm::dmat4 m = rt.instanceTransform(moved);
-  m[3][1] += 0.01;
+  m[3][0] += 0.01;
   rt.moveInstance(moved, m);
   const std::vector<int> dirty = rt.dirty();
   auto t0 = std::chrono::steady_clock::now();
   rt.composite(dirty, [](const Runtime::Result&) {});
   const double s = seconds(t0);
-  say("moving floor-0-0-0 by 1 cm marks %zu of %zu maps: recomposited in %.3f s (everything: %.3f s, %.1fx)\n",
-      dirty.size(), ids.size(), s, allSeconds, allSeconds / s);
-  J["move"] = {{"instance", "floor-0-0-0"}, {"marked", dirty.size()}, {"seconds", s}, {"allSeconds", allSeconds}};
+  say("moving %s by 1 cm marks %zu of %zu maps: recomposited in %.3f s (everything: %.3f s, %.1fx); per map %.2f ms "
+      "against %.2f ms\n", movedName, dirty.size(), ids.size(), s, allSeconds, allSeconds / s, 1e3 * s / double(dirty.size()),
+      1e3 * allSeconds / double(ids.size()));
+  J["move"] = {{"instance", movedName}, {"marked", dirty.size()}, {"seconds", s}, {"allSeconds", allSeconds}};
   // The fixed cost of a call: one small instance alone.
   const int one = ids.back();
   t0 = std::chrono::steady_clock::now();

@@ -82,7 +82,8 @@ struct CornerSums {
 bool cornerSums(const AoGrid& g, const glm::dvec3& x, const glm::dvec3& y, const glm::dvec3& p, const glm::dvec3& n,
                 const uint8_t* owner, uint8_t self, CornerSums& s) {
   // Per axis: the two corners' weights, grid index offsets and offsets from p along n (a one-point axis
-  // has one corner, which sits at p).
+  // has one corner, which sits at p). Without an offset (x = y) the plane sample's weights are the plain's.
+  const bool same = x == y;
   double wx[3][2], wy[3][2], da[3][2];
   size_t off[3][2];
   double hmin = 0.0;
@@ -91,9 +92,10 @@ bool cornerSums(const AoGrid& g, const glm::dvec3& x, const glm::dvec3& y, const
     const double lo = double(g.bounds.lo[a]), ext = double(g.bounds.hi[a]) - lo;
     if (g.res[a] > 1 && ext > 0) {
       const double h = ext / double(g.res[a] - 1), last = double(g.res[a] - 1);
-      const double ux = std::clamp((x[a] - lo) / ext * last, 0.0, last), uy = std::clamp((y[a] - lo) / ext * last, 0.0, last);
+      const double ux = std::clamp((x[a] - lo) / ext * last, 0.0, last);
+      const double uy = same ? ux : std::clamp((y[a] - lo) / ext * last, 0.0, last);
       const int f = std::min(int(std::floor(uy)), g.res[a] - 2);
-      if (std::min(int(std::floor(ux)), g.res[a] - 2) != f) return false;
+      if (!same && std::min(int(std::floor(ux)), g.res[a] - 2) != f) return false;
       wx[a][0] = 1.0 - (ux - f), wx[a][1] = ux - f;
       wy[a][0] = 1.0 - (uy - f), wy[a][1] = uy - f;
       off[a][0] = size_t(f) * stride[a], off[a][1] = size_t(f + 1) * stride[a];
@@ -106,25 +108,30 @@ bool cornerSums(const AoGrid& g, const glm::dvec3& x, const glm::dvec3& y, const
     }
   }
   const double tolerance = -1e-6 * hmin;
+  const float* A = g.A.data();
+  const glm::vec3* D = g.hasDirection ? g.d.data() : nullptr;
+  bool facing = false;
+  // No branches on the data: a corner left out (inside a third instance; behind the receiver's tangent
+  // plane, for the plane sample) has its terms multiplied by 0, which adds +0.0 to the sums.
   for (int k = 0; k < 8; ++k) {
     const int b0 = k & 1, b1 = (k >> 1) & 1, b2 = (k >> 2) & 1;
-    const double w = wx[0][b0] * wx[1][b1] * wx[2][b2], v = wy[0][b0] * wy[1][b1] * wy[2][b2];
-    if (!(w > 0.0) && !(v > 0.0)) continue;
     const size_t idx = off[0][b0] + off[1][b1] + off[2][b2];
-    if (owner && owner[idx] != 0 && owner[idx] != self) continue;  // inside a third instance
-    const double a = double(g.A[idx]);
-    const glm::dvec3 dk = g.hasDirection ? glm::dvec3(g.d[idx]) : glm::dvec3(0.0);
-    if (w > 0.0) s.allA += w * a, s.allW += w, s.allD += w * dk;
-    if (!(v > 0.0)) continue;
+    const bool kept = !owner || owner[idx] == 0 || owner[idx] == self;  // else inside a third instance
+    const double w = kept ? wx[0][b0] * wx[1][b1] * wx[2][b2] : 0.0;
+    const double v = same ? w : kept ? wy[0][b0] * wy[1][b1] * wy[2][b2] : 0.0;
+    const double a = double(A[idx]);
+    const glm::dvec3 dk = D ? glm::dvec3(D[idx]) : glm::dvec3(0.0);
+    s.allA += w * a, s.allW += w, s.allD += w * dk;
     s.planeW += v;
-    if (da[0][b0] + da[1][b1] + da[2][b2] < tolerance) continue;  // behind the receiver's tangent plane
+    const double vf = da[0][b0] + da[1][b1] + da[2][b2] >= tolerance ? v : 0.0;
     // An interior point (filled, no direction) in front: the receiver faces the neighbour's solid
     // nearer than a grid cell, where only the plain lookup keeps the occlusion of the side it faces.
-    if (g.hasDirection && a > 0.0 && dk == glm::dvec3(0.0)) s.facing = true;
-    s.frontW += v;
-    s.frontA += v * a;
-    s.frontD += (v * a) * dk;
+    facing |= vf > 0.0 && D && a > 0.0 && dk == glm::dvec3(0.0);
+    s.frontW += vf;
+    s.frontA += vf * a;
+    s.frontD += (vf * a) * dk;
   }
+  s.facing = facing;
   return true;
 }
 

@@ -35,6 +35,8 @@ namespace {
 
 // One neighbour as seen from a receiver: the relative transform (receiver block space -> neighbour
 // block space) and the matrices that carry normals and directions to world space.
+constexpr int kTile = 8;  // texels per side of the tiles whose neighbours are found together
+
 struct Neighbour {
   uint32_t instance;
   const AoGrid* grid;
@@ -48,6 +50,20 @@ struct Neighbour {
                             // (linear(T_j)^T n_w / s) . d for a unit d, one product per texel instead of one
                             // per sample; 0 otherwise (non-uniform scale or shear)
 };
+
+// Whether a block-space box, placed by m, can overlap `bounds` (conservative: the box's centre and
+// half extents through m and |m| in double, grown by a relative 1e-7 against rounding; the texels of the
+// box that pass are tested exactly by the lookup).
+bool mayReach(const Box3& b, const glm::dmat4& m, const Box3& bounds) {
+  const glm::dvec3 lo(b.lo), hi(b.hi);
+  const glm::dvec3 c = glm::dvec3(m * glm::dvec4(0.5 * (lo + hi), 1.0)), h = 0.5 * (hi - lo);
+  for (int a = 0; a < 3; ++a) {
+    const double e = std::fabs(m[0][a]) * h.x + std::fabs(m[1][a]) * h.y + std::fabs(m[2][a]) * h.z;
+    const double margin = 1e-7 * (std::fabs(c[a]) + e) + 1e-30;
+    if (c[a] - e - margin > double(bounds.hi[a]) || c[a] + e + margin < double(bounds.lo[a])) return false;
+  }
+  return true;
+}
 
 // s when the columns of m are orthogonal and of one length s (to 1e-9), else 0.
 double similarityScale(const glm::dmat3& m) {
@@ -174,6 +190,18 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
     for (size_t t = 0; t < N; ++t)
       if (B.surface[t]) texelBounds[b].extend(B.position[t]);
   }
+  // Per block: the block-space box of each tile's surface texels (empty: no surface texel).
+  std::vector<std::vector<Box3>> tileBoxes(blocks.size());
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    const CompositeBlock& B = blocks[b];
+    const int tilesX = (B.width + kTile - 1) / kTile, tilesY = (B.height + kTile - 1) / kTile;
+    tileBoxes[b].resize(size_t(tilesX) * size_t(tilesY));
+    for (int y = 0; y < B.height; ++y)
+      for (int x = 0; x < B.width; ++x) {
+        const size_t t = size_t(y) * B.width + x;
+        if (B.surface[t]) tileBoxes[b][size_t(y / kTile) * size_t(tilesX) + size_t(x / kTile)].extend(B.position[t]);
+      }
+  }
   // World grid boxes of the instances that cast occlusion.
   std::vector<Box3> gridBoxes(instances.size());
   for (size_t i = 0; i < instances.size(); ++i) {
@@ -200,9 +228,9 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
   const std::vector<GridOwners> owners = opt.lookup == GridLookup::Plane
                                              ? gridPointOwners(blocks, instances, gridBoxes, index, need, opt.parallel)
                                              : std::vector<GridOwners>(instances.size());
-  size_t totalTexels = 0;
-  for (size_t i : order) totalTexels += size_t(blocks[instances[i].block].height);
-  ProgressTracker tracker(progress, "assembly", totalTexels);
+  size_t totalTiles = 0;  // progress counts tiles
+  for (size_t i : order) totalTiles += tileBoxes[size_t(instances[i].block)].size();
+  ProgressTracker tracker(progress, "assembly", totalTiles);
 
   for (size_t i : order) {
     const CompositeInstance& inst = instances[i];
@@ -225,16 +253,27 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
                        owners[j].slotOf(uint32_t(i)), similarityScale(glm::dmat3(other.transform))});
       }
     const glm::dmat3 normalToWorld = glm::inverseTranspose(glm::dmat3(inst.transform));
-    std::vector<uint8_t> reached(nbs.size(), 0);
-    std::vector<uint64_t> rowEvaluations(size_t(B.height), 0), rowFallbacks(size_t(B.height), 0),
-        rowFacing(size_t(B.height), 0);
-    std::vector<uint8_t> rowReached(size_t(B.height) * nbs.size(), 0);
-
-    if (!nbs.empty()) {
-      parallelFor(opt.parallel, size_t(B.height), 4, [&](size_t rowBegin, size_t rowEnd) {
-        for (int y = int(rowBegin); y != int(rowEnd); ++y) {
-          uint64_t evals = 0, fallbacks = 0, facing = 0;
-          for (int x = 0; x < B.width; ++x) {
+    // Tiles of kTile x kTile texels: each is looked up in the neighbours whose grid box its texels can
+    // reach (most texel-neighbour pairs of a level lie outside the neighbour's box). The tiles with
+    // work run in parallel; every texel's product still runs over its neighbours in index order.
+    const std::vector<Box3>& tiles = tileBoxes[size_t(inst.block)];
+    const int tilesX = (B.width + kTile - 1) / kTile;
+    std::vector<uint32_t> work;  // tiles with a surface texel
+    for (size_t tile = 0; tile < tiles.size() && !nbs.empty(); ++tile)
+      if (!tiles[tile].empty()) work.push_back(uint32_t(tile));
+    std::vector<uint64_t> tileEvaluations(work.size(), 0), tileFallbacks(work.size(), 0), tileFacing(work.size(), 0);
+    std::vector<uint8_t> reachedBy(work.size() * nbs.size(), 0);
+    parallelFor(opt.parallel, work.size(), 1, [&](size_t workBegin, size_t workEnd) {
+      std::vector<uint32_t> active;  // the tile's neighbours (indices into nbs)
+      for (size_t w = workBegin; w != workEnd; ++w) {
+        const int tx = int(work[w] % uint32_t(tilesX)), ty = int(work[w] / uint32_t(tilesX));
+        active.clear();
+        for (size_t k = 0; k < nbs.size(); ++k)
+          if (mayReach(tiles[work[w]], nbs[k].toNeighbour, nbs[k].grid->bounds)) active.push_back(uint32_t(k));
+        if (active.empty()) continue;
+        uint64_t evals = 0, fallbacks = 0, facing = 0;
+        for (int y = ty * kTile; y < std::min(B.height, (ty + 1) * kTile); ++y)
+          for (int x = tx * kTile; x < std::min(B.width, (tx + 1) * kTile); ++x) {
             const size_t t = size_t(y) * B.width + x;
             if (!B.surface[t]) continue;
             const glm::dvec3 p(B.position[t]);
@@ -242,7 +281,7 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
             double nl = glm::length(nw);
             nw = nl > 0 ? nw / nl : glm::dvec3(0.0);
             double v = B.visibility[t];
-            for (size_t k = 0; k < nbs.size(); ++k) {
+            for (const uint32_t k : active) {
               const Neighbour& nb = nbs[k];
               const glm::dvec3 q = glm::dvec3(nb.toNeighbour * glm::dvec4(p, 1.0));
               // AO_j of a grid sample: T_clip(n_w . d_w, A) (cone), or A (simple, or a grid without d).
@@ -299,26 +338,23 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
               ++evals;
               if (ao > 0) {
                 v *= 1.0 - std::min(ao, 1.0);
-                rowReached[size_t(y) * nbs.size() + k] = 1;
+                reachedBy[w * nbs.size() + k] = 1;
                 if (opt.diagnostics) out.occluders[t] = uint8_t(std::min(255, out.occluders[t] + 1));
               }
             }
             out.visibility[t] = float(v);
           }
-          rowEvaluations[size_t(y)] = evals;
-          rowFallbacks[size_t(y)] = fallbacks;
-          rowFacing[size_t(y)] = facing;
-        }
-        tracker.add(rowEnd - rowBegin);
-      });
-    } else {
-      tracker.add(size_t(B.height));
-    }
-    for (int y = 0; y < B.height; ++y) {
-      out.evaluations += rowEvaluations[size_t(y)];
-      out.planeFallbacks += rowFallbacks[size_t(y)];
-      out.facingLookups += rowFacing[size_t(y)];
-      for (size_t k = 0; k < nbs.size(); ++k) reached[k] |= rowReached[size_t(y) * nbs.size() + k];
+        tileEvaluations[w] = evals, tileFallbacks[w] = fallbacks, tileFacing[w] = facing;
+      }
+      tracker.add(workEnd - workBegin);
+    });
+    tracker.add(tiles.size() - work.size());
+    std::vector<uint8_t> reached(nbs.size(), 0);
+    for (size_t w = 0; w < work.size(); ++w) {
+      out.evaluations += tileEvaluations[w];
+      out.planeFallbacks += tileFallbacks[w];
+      out.facingLookups += tileFacing[w];
+      for (size_t k = 0; k < nbs.size(); ++k) reached[k] |= reachedBy[w * nbs.size() + k];
     }
     for (size_t k = 0; k < nbs.size(); ++k)
       if (reached[k]) out.neighbours.push_back(nbs[k].instance);
