@@ -10,6 +10,7 @@ add_library(aobake_formats STATIC
   heatmap.cpp
   gltf_uv_writer.cpp
   depfile.cpp
+  glb_container.cpp
 )
 target_include_directories(aobake_formats PUBLIC ${PROJECT_SOURCE_DIR} /usr/include/stb)
 target_link_libraries(aobake_formats PUBLIC aobake_runtime nlohmann_json::nlohmann_json OpenEXR::OpenEXR

@@ -1,6 +1,7 @@
 // glTF reader: see gltf_reader.h. Accessors are decoded here (not by tinygltf), with every offset and
 // index checked, because the bake must never read out of bounds on a broken file.
 #include "formats/gltf_reader.h"
+#include "formats/glb_container.h"
 
 #include <algorithm>
 #include <climits>
@@ -52,56 +53,6 @@ bool knownNonGeometryExtension(const std::string& name) {
 
 namespace {
 
-// Filesystem callbacks for tinygltf: no shell expansion of paths, and no reads outside the asset's
-// folder unless allowed (a build machine bakes files it did not author).
-struct FsContext {
-  fs::path baseDir;
-  bool allowExternal = false;
-  std::vector<fs::path>* files = nullptr;
-  std::string refused;
-};
-
-bool fsFileExists(const std::string& path, void* user) {
-  auto* ctx = static_cast<FsContext*>(user);
-  fs::path p = fs::u8path(path);
-  if (!ctx->allowExternal && !isInsideFolder(ctx->baseDir, p)) {
-    ctx->refused = path;
-    return false;
-  }
-  std::error_code ec;
-  return fs::is_regular_file(p, ec);
-}
-
-std::string fsExpand(const std::string& path, void*) { return path; }
-
-bool fsRead(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
-  auto* ctx = static_cast<FsContext*>(user);
-  fs::path p = fs::u8path(path);
-  if (!ctx->allowExternal && !isInsideFolder(ctx->baseDir, p)) {
-    if (err) *err = "refused: outside the asset's folder (use --allow-external)";
-    return false;
-  }
-  try {
-    *out = readFileBytes(p);
-  } catch (const std::exception& e) {
-    if (err) *err = e.what();
-    return false;
-  }
-  if (ctx->files) ctx->files->push_back(p);
-  return true;
-}
-
-bool fsWrite(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
-  if (err) *err = "writing is not supported here";
-  return false;
-}
-
-// Image "loader" that decodes nothing: AO baking needs geometry only.
-bool noImage(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*,
-             int, void*) {
-  return true;
-}
-
 // Node visits per load. A valid file visits each node once; a file whose nodes share children (invalid
 // glTF, but loaded as written) could otherwise make the walk exponential in its depth.
 constexpr size_t kMaxNodeVisits = size_t(1) << 20;
@@ -141,7 +92,6 @@ class Reader {
                       std::vector<double>& nrm);
   glm::dmat4 globalTransform(int node) const;
   glm::dmat3 uvTransform(const tinygltf::Primitive& p, int mesh, int prim) const;
-  void checkGlbContainer() const;
   void checkRequiredExtensions() const;
 
   const std::vector<uint8_t>& bytes_;
@@ -814,50 +764,13 @@ void Reader::addPrimitive(int node, int mesh, int prim, const glm::dmat4& nodeWo
   }
 }
 
-uint32_t readLe32(const uint8_t* p) {
-  return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
-}
-
-// The GLB container (glTF 2.0 section 4.4), checked before tinygltf sees it: tinygltf 2.7 accepts a BIN
-// chunk whose length runs up to 8 bytes past the container and then reads past the end of the file, and
-// it names neither the chunk nor the sizes.
-void Reader::checkGlbContainer() const {
-  const uint64_t size = bytes_.size();
-  const uint8_t* b = bytes_.data();
-  const std::string glb = name_ + ": GLB ";
-  if (size < 12) fail(glb + "truncated: " + std::to_string(size) + " bytes, the header needs 12");
-  const uint32_t version = readLe32(b + 4), length = readLe32(b + 8);
-  if (version != 2) fail(glb + "version " + std::to_string(version) + " is not supported (expected 2)");
-  if (length > size)
-    fail(glb + "truncated: the header says " + std::to_string(length) + " bytes, the file has " + std::to_string(size));
-  if (length < 20) fail(glb + "header length " + std::to_string(length) + " leaves no room for the JSON chunk");
-  const uint32_t jsonLength = readLe32(b + 12), jsonType = readLe32(b + 16);
-  if (jsonType != 0x4E4F534Au) fail(glb + "chunk 0 is not the JSON chunk (type " + std::to_string(jsonType) + ")");
-  if (jsonLength == 0) fail(glb + "the JSON chunk is empty");
-  if (20 + uint64_t(jsonLength) > length)
-    fail(glb + "the JSON chunk (" + std::to_string(jsonLength) + " bytes) runs past the end of the container (" +
-         std::to_string(length) + " bytes)");
-  const uint64_t binAt = 20 + uint64_t(jsonLength);
-  if (binAt == length) return;  // no BIN chunk
-  if (binAt + 8 > length)
-    fail(glb + "truncated: chunk 1 at byte " + std::to_string(binAt) + " has no room for its 8-byte header");
-  const uint32_t binLength = readLe32(b + binAt);
-  if (binAt + 8 + binLength > length)
-    fail(glb + "chunk 1 (" + std::to_string(binLength) + " bytes at byte " + std::to_string(binAt + 8) +
-         ") runs past the end of the container (" + std::to_string(length) + " bytes)");
-}
-
 // Compression extensions are refused before tinygltf parses the file: their accessors have no
 // bufferView, which tinygltf would report as a less helpful "invalid bufferView". The same parse limits
 // the JSON's nesting, which tinygltf walks recursively.
 void Reader::checkRequiredExtensions() const {
-  std::string_view text;
-  if (bytes_.size() >= 20 && std::memcmp(bytes_.data(), "glTF", 4) == 0) {
-    uint32_t len = readLe32(bytes_.data() + 12);
-    text = std::string_view(reinterpret_cast<const char*>(bytes_.data()) + 20, len);  // checked by checkGlbContainer
-  } else {
-    text = std::string_view(reinterpret_cast<const char*>(bytes_.data()), bytes_.size());
-  }
+  const std::string_view text = isGlb(bytes_.data(), bytes_.size())
+                                    ? splitGlb(bytes_.data(), bytes_.size(), name_).json
+                                    : std::string_view(reinterpret_cast<const char*>(bytes_.data()), bytes_.size());
   nlohmann::json j;
   try {
     auto depthGuard = [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
@@ -881,14 +794,15 @@ void Reader::checkRequiredExtensions() const {
 }
 
 void Reader::run() {
-  FsContext ctx;
+  TinygltfFiles ctx;
   ctx.baseDir = baseDir_.empty() ? fs::path(".") : baseDir_;
   ctx.allowExternal = opt_.allowExternal;
   ctx.files = &out_.files;
   if (bytes_.empty()) fail(name_ + ": the file is empty");
-  const bool isGlb = bytes_.size() >= 4 && std::memcmp(bytes_.data(), "glTF", 4) == 0;
-  if (isGlb) {
-    checkGlbContainer();
+  const bool glb = isGlb(bytes_.data(), bytes_.size());
+  if (glb) {
+    // Checked before tinygltf sees it (glb_container.h: tinygltf reads past a BIN chunk that overruns).
+    splitGlb(bytes_.data(), bytes_.size(), name_);
   } else {
     // A glTF JSON is an object; anything else (a GLB with a broken magic, an image) gets a clearer
     // message than the JSON parser's "invalid literal".
@@ -899,13 +813,12 @@ void Reader::run() {
   }
   checkRequiredExtensions();
   tinygltf::TinyGLTF loader;
-  tinygltf::FsCallbacks cb{&fsFileExists, &fsExpand, &fsRead, &fsWrite, &ctx};
-  loader.SetFsCallbacks(cb);
-  loader.SetImageLoader(&noImage, nullptr);
+  loader.SetFsCallbacks(tinygltfFsCallbacks(ctx));
+  loader.SetImageLoader(&tinygltfNoImage, nullptr);
   std::string err, warn;
   bool ok;
   const std::string baseDir = pathString(ctx.baseDir);
-  if (isGlb) {
+  if (glb) {
     ok = loader.LoadBinaryFromMemory(&model_, &err, &warn, bytes_.data(), unsigned(bytes_.size()), baseDir);
   } else {
     ok = loader.LoadASCIIFromString(&model_, &err, &warn, reinterpret_cast<const char*>(bytes_.data()),
@@ -966,6 +879,12 @@ void Reader::run() {
       if (c >= 0 && c < int(parent_.size()) && c != i && parent_[c] < 0) parent_[c] = i;
   for (int r : roots) visitNode(r, glm::dmat4(1.0), 0);
   if (out_.mesh.triangles.empty()) fail(name_ + ": the default scene has no triangles");
+  for (const auto& img : model_.images) {
+    if (img.uri.empty() || img.uri.rfind("data:", 0) == 0) continue;
+    const fs::path f = ctx.baseDir / fs::u8path(percentDecode(img.uri));
+    std::error_code ec;
+    if (fs::is_regular_file(f, ec) && (opt_.allowExternal || isInsideFolder(ctx.baseDir, f))) out_.images.push_back(f);
+  }
   // A block is UV-mapped everywhere or not at all: without requireUv, one primitive lacking the set
   // means the block has no usable UVs (the unwrapper then makes a new set for all of it).
   if (missingUv_) out_.mesh.uvs.clear();

@@ -1,5 +1,6 @@
 // The copy of a block with a new TEXCOORD set: see gltf_uv_writer.h.
 #include "formats/gltf_uv_writer.h"
+#include "formats/glb_container.h"
 
 #include <algorithm>
 #include <cctype>
@@ -223,24 +224,12 @@ GltfUvWriter::GltfUvWriter(const fs::path& in, bool allowExternal) : impl_(std::
   }
   {
     std::vector<uint8_t> bin;
-    bool glb = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
+    const bool glb = isGlb(bytes.data(), bytes.size());
     std::string text;
     if (glb) {
-      if (bytes.size() < 20) I.fail("truncated GLB header");
-      uint32_t jl, jt;
-      std::memcpy(&jl, bytes.data() + 12, 4);
-      std::memcpy(&jt, bytes.data() + 16, 4);
-      if (jt != 0x4E4F534Au || jl > bytes.size() - 20) I.fail("the GLB's first chunk is not a valid JSON chunk");
-      text.assign(reinterpret_cast<const char*>(bytes.data()) + 20, jl);
-      size_t off = 20 + size_t(jl);
-      off = alignUp(off, 4);
-      if (off + 8 <= bytes.size()) {
-        uint32_t bl, bt;
-        std::memcpy(&bl, bytes.data() + off, 4);
-        std::memcpy(&bt, bytes.data() + off + 4, 4);
-        if (bt == 0x004E4942u && bl <= bytes.size() - off - 8)
-          bin.assign(bytes.begin() + long(off) + 8, bytes.begin() + long(off) + 8 + long(bl));
-      }
+      const GlbChunks c = splitGlb(bytes.data(), bytes.size(), I.name);
+      text.assign(c.json);
+      if (c.bin) bin.assign(c.bin, c.bin + c.binSize);
     } else {
       text.assign(bytes.begin(), bytes.end());
     }

@@ -7,6 +7,7 @@
 // must differ is copied: nodes (one parent each), meshes (their primitives name the materials) and
 // materials (their occlusionTexture is the instance's map).
 #include "formats/level_gltf.h"
+#include "formats/glb_container.h"
 
 #include <algorithm>
 #include <cctype>
@@ -84,31 +85,6 @@ std::string imageKind(const fs::path& file) {
   return imageKind(b, size_t(f.gcount()));
 }
 
-// tinygltf filesystem callbacks: plain reads, no shell expansion of paths (tinygltf's default expands
-// `~` and `$VAR` with wordexp). Unlike the bake's reader, files outside the block's folder are read: the
-// blocks were accepted when they were baked.
-bool fsFileExists(const std::string& path, void*) {
-  std::error_code ec;
-  return fs::is_regular_file(fs::u8path(path), ec);
-}
-std::string fsExpand(const std::string& path, void*) { return path; }
-bool fsRead(std::vector<unsigned char>* out, std::string* err, const std::string& path, void*) {
-  try {
-    *out = readFileBytes(fs::u8path(path));
-  } catch (const std::exception& e) {
-    if (err) *err = e.what();
-    return false;
-  }
-  return true;
-}
-bool fsWrite(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
-  if (err) *err = "writing is not supported here";
-  return false;
-}
-// Images are copied, not decoded.
-bool noImage(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
-  return true;
-}
 
 const json* member(const json& o, const char* key) {
   if (!o.is_object()) return nullptr;
@@ -356,16 +332,13 @@ void BlockImporter::load() {
   } catch (const std::exception& e) {
     fail("block \"" + block_.name + "\": " + e.what());
   }
-  const bool glb = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
-  // The JSON: the whole .gltf, or the first chunk of a .glb (glTF 2.0 spec 4.4.3: 12-byte header, then
-  // chunk length, chunk type "JSON", chunk data).
+  const bool glb = isGlb(bytes.data(), bytes.size());
+  // The JSON: the whole .gltf, or the JSON chunk of a .glb.
   const char* text = reinterpret_cast<const char*>(bytes.data());
   size_t length = bytes.size();
   if (glb) {
-    uint32_t len = 0, type = 0;
-    if (bytes.size() >= 20) std::memcpy(&len, bytes.data() + 12, 4), std::memcpy(&type, bytes.data() + 16, 4);
-    if (bytes.size() < 20 || type != 0x4E4F534Au || len > bytes.size() - 20) fail("broken GLB container (no JSON chunk)");
-    text += 20, length = len;
+    const GlbChunks c = splitGlb(bytes.data(), bytes.size(), name_);
+    text = c.json.data(), length = c.json.size();
   }
   try {
     j_ = json::parse(text, text + length);
@@ -388,11 +361,14 @@ void BlockImporter::load() {
 
   // The buffers' bytes through tinygltf, which also checks the file's structure.
   tinygltf::TinyGLTF loader;
-  tinygltf::FsCallbacks cb{&fsFileExists, &fsExpand, &fsRead, &fsWrite, nullptr};
-  loader.SetFsCallbacks(cb);
-  loader.SetImageLoader(&noImage, nullptr);
+  // Files outside the block's folder are read: the blocks were accepted when they were baked.
+  TinygltfFiles files;
+  files.allowExternal = true;
+  loader.SetFsCallbacks(tinygltfFsCallbacks(files));
+  loader.SetImageLoader(&tinygltfNoImage, nullptr);  // images are copied, not decoded
   std::string err, warn;
   fs::path dir = block_.gltf.parent_path().empty() ? fs::path(".") : block_.gltf.parent_path();
+  files.baseDir = dir;
   bool ok = glb ? loader.LoadBinaryFromMemory(&model_, &err, &warn, bytes.data(), unsigned(bytes.size()), pathString(dir))
                 : loader.LoadASCIIFromString(&model_, &err, &warn, reinterpret_cast<const char*>(bytes.data()),
                                              unsigned(bytes.size()), pathString(dir));

@@ -177,6 +177,9 @@ TEST(Farm, DepfilesNameEveryInputWithEscapedPaths) {
     std::memcpy(&b, glb.data() + 20 + n, 4);
     json doc = json::parse(glb.substr(20, n));
     doc["buffers"][0]["uri"] = "quad.bin";
+    doc["images"] = json::array({{{"uri", "tex%201.png"}}});  // an external image ("tex 1.png"), not decoded
+    doc["textures"] = json::array({{{"source", 0}}});
+    writeText(d / "tex 1.png", "\x89PNG\r\n\x1a\n");
     writeText(d / "quad.gltf", doc.dump());
     writeText(d / "quad.bin", glb.substr(28 + n, b));
   }
@@ -188,6 +191,7 @@ TEST(Farm, DepfilesNameEveryInputWithEscapedPaths) {
   EXPECT_NE(text.find(esc + "/out/quad.bake.json:"), std::string::npos) << text;
   EXPECT_NE(text.find(esc + "/quad.gltf"), std::string::npos) << text;
   EXPECT_NE(text.find(esc + "/quad.bin"), std::string::npos) << text;
+  EXPECT_NE(text.find(esc + "/tex\\ 1.png"), std::string::npos) << text;
   // Up to date: the outputs get the current time (a build system's touched input is then older).
   const auto before = fs::last_write_time(d / "out" / "quad.ao.exr");
   fs::last_write_time(d / "out" / "quad.ao.exr", before - std::chrono::hours(1));

@@ -799,7 +799,9 @@ TEST_F(LevelGltf, MovedFolderStillLoadsAndValidates) {
   for (const auto& img : doc["images"]) {
     const std::string uri = img.value("uri", "");
     EXPECT_EQ(uri.find(".."), std::string::npos) << uri;
-    if (!uri.empty()) EXPECT_TRUE(fs::is_regular_file(moved / fs::u8path(percentDecoded(uri)))) << uri;
+    if (!uri.empty()) {
+      EXPECT_TRUE(fs::is_regular_file(moved / fs::u8path(percentDecoded(uri)))) << uri;
+    }
   }
   // It loads from its new place (tinygltf reads level.bin there), and every image file is a PNG.
   tinygltf::Model model;

@@ -211,6 +211,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
 
   res.reportFile = jsonPath;
   res.inputs = loaded.files;
+  res.inputs.insert(res.inputs.end(), loaded.images.begin(), loaded.images.end());
   auto listOutputs = [&] {
     for (const auto& [key, file] : res.report.at("outputs").items()) res.outputs.push_back(outDir / fs::u8path(file.get<std::string>()));
     if (res.report.contains("unwrap")) res.outputs.push_back(outDir / fs::u8path(name + ".unwrapped.glb"));
