@@ -81,6 +81,6 @@ int main(int argc, char** argv) {
   const double s1 = seconds(t0);
   say("one instance (%s) alone: %.4f s\n", rt.instanceName(one).c_str(), s1);
   J["one"] = {{"instance", rt.instanceName(one)}, {"seconds", s1}};
-  if (json) std::printf("%s\n", J.dump(2).c_str());
+  if (json) std::printf("%s\n", J.dump().c_str());
   return 0;
 }
