@@ -198,11 +198,19 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
   };
 
   // The block as given (with --unwrap its UVs are not needed: a new set is made).
+  UnwrapOptions uo;
+  uo.resolution = o.resolution;
+  uo.gutter = o.gutter;
+  uo.allowExternal = o.allowExternal;
+  uo.ignoreExtensions = o.ignoreExtensions;
   GltfLoadOptions lo;
-  lo.uvSet = o.unwrap ? -1 : o.uvSet;
-  lo.requireUv = !o.unwrap;
-  lo.allowExternal = o.allowExternal;
-  lo.ignoreExtensions = o.ignoreExtensions;
+  if (o.unwrap) {
+    lo = unwrapLoadOptions(uo);  // read once, for the up-to-date check and the unwrap
+  } else {
+    lo.uvSet = o.uvSet;
+    lo.allowExternal = o.allowExternal;
+    lo.ignoreExtensions = o.ignoreExtensions;
+  }
   GltfLoadResult loaded = loadGltf(input, lo);
   const std::string sourceHash = hashFiles(loaded.files);
   const json params = bakeParameters(o);
@@ -233,12 +241,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
     std::error_code ec;
     fs::create_directories(outDir, ec);
     if (ec) throw OutputError(pathString(outDir) + ": cannot create the output folder: " + ec.message());
-    UnwrapOptions uo;
-    uo.resolution = o.resolution;
-    uo.gutter = o.gutter;
-    uo.allowExternal = o.allowExternal;
-    uo.ignoreExtensions = o.ignoreExtensions;
-    UnwrapResult ur = unwrapGltf(input, outDir / fs::u8path(name + ".unwrapped.glb"), uo);
+    UnwrapResult ur = unwrapGltf(input, loaded, outDir / fs::u8path(name + ".unwrapped.glb"), uo);
     bakeInput = ur.output;
     eff.uvSet = ur.uvSet;
     unwrapReport = json::parse(unwrapReportJson(ur.report));

@@ -851,14 +851,25 @@ BlockMesh meshWithUnwrap(const BlockMesh& mesh, const MeshUnwrap& u) {
   return m;
 }
 
-UnwrapResult unwrapGltf(const fs::path& in, const fs::path& outGlb, const UnwrapOptions& opt) {
-  const auto t0 = std::chrono::steady_clock::now();
+GltfLoadOptions unwrapLoadOptions(const UnwrapOptions& opt) {
   GltfLoadOptions lo;
   lo.uvSet = -1;
   lo.requireUv = false;
   lo.allowExternal = opt.allowExternal;
   lo.ignoreExtensions = opt.ignoreExtensions;
-  GltfLoadResult loaded = loadGltf(in, lo);
+  return lo;
+}
+
+UnwrapResult unwrapGltf(const fs::path& in, const fs::path& outGlb, const UnwrapOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const GltfLoadResult loaded = loadGltf(in, unwrapLoadOptions(opt));
+  UnwrapResult r = unwrapGltf(in, loaded, outGlb, opt);
+  r.report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();  // the load included
+  return r;
+}
+
+UnwrapResult unwrapGltf(const fs::path& in, const GltfLoadResult& loaded, const fs::path& outGlb, const UnwrapOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
   const BlockMesh& mesh = loaded.mesh;
   GltfUvWriter writer(in, opt.allowExternal);
   const std::string name = pathString(in);

@@ -45,6 +45,7 @@
 #include <glm/glm.hpp>
 
 #include "bake/runtime/block_mesh.h"
+#include "formats/gltf_reader.h"
 
 namespace aobake {
 
@@ -105,6 +106,12 @@ struct UnwrapResult {
 // written atomically; it may be `in` itself). Throws InputError (exit 3) for an unreadable block, a
 // refused --uv-out or a layout that does not fit, OutputError (exit 4) when the copy cannot be written.
 UnwrapResult unwrapGltf(const std::filesystem::path& in, const std::filesystem::path& outGlb, const UnwrapOptions& opt);
+// The same for a block the caller has read already with unwrapLoadOptions(opt) (`aobake bake --unwrap`
+// reads it once, for its up-to-date check and the unwrap).
+UnwrapResult unwrapGltf(const std::filesystem::path& in, const GltfLoadResult& loaded, const std::filesystem::path& outGlb,
+                        const UnwrapOptions& opt);
+// How unwrapGltf reads a block: no UV set required, opt's external-file and extension settings.
+GltfLoadOptions unwrapLoadOptions(const UnwrapOptions& opt);
 
 // The report as JSON text (one object) and as the lines `aobake unwrap` prints.
 std::string unwrapReportJson(const UnwrapReport& r);
