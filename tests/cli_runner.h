@@ -41,6 +41,11 @@ inline RunResult runAobake(const std::string& args) {
   return r;
 }
 
-inline std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+inline std::string q(const std::filesystem::path& p) {
+  std::string s = "'";  // appended, not "'" + ...: GCC 12 warns falsely (-Wrestrict) on that form
+  s += p.string();
+  s += "'";
+  return s;
+}
 
 }  // namespace aobake::test

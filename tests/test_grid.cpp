@@ -362,7 +362,9 @@ TEST(AoGridSample, ZeroDirectionDropsOutOfTheLookup) {
     // The receiver faces +y: every corner lies in front of or on its plane except the lower layer.
     const PlaneLookup how = g.samplePlane(glm::dvec3(x, 0.0, 0.6), glm::dvec3(0, 1, 0), 0.0, plane, plain);
     EXPECT_NEAR(glm::length(plain.d - open), 0.0f, 1e-6);
-    if (how == PlaneLookup::Plane) EXPECT_NEAR(glm::length(plane.d - open), 0.0f, 1e-6);
+    if (how == PlaneLookup::Plane) {
+      EXPECT_NEAR(glm::length(plane.d - open), 0.0f, 1e-6);
+    }
   }
   // With every corner interior there is no direction at all: d stays zero rather than some default.
   for (auto& v : g.d) v = glm::vec3(0.0f);
