@@ -664,20 +664,10 @@ void Reader::addPrimitive(int node, int mesh, int prim, const glm::dmat4& nodeWo
     idx.resize(nv);
     for (size_t i = 0; i < nv; ++i) idx[i] = uint32_t(i);
   }
-  // Expand strips and fans (glTF 2.0 section 3.7.2.1).
-  std::vector<uint32_t> tris;
-  if (mode == TINYGLTF_MODE_TRIANGLES) {
-    if (idx.size() % 3) out_.warnings.push_back(ctx + ": " + std::to_string(idx.size()) +
-                                                " indices is not a multiple of 3; the last ones are ignored");
-    tris.assign(idx.begin(), idx.begin() + (idx.size() / 3) * 3);
-  } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
-    for (size_t i = 0; i + 2 < idx.size(); ++i) {
-      size_t a = i, b = i + 1 + i % 2, c = i + 2 - i % 2;
-      tris.insert(tris.end(), {idx[a], idx[b], idx[c]});
-    }
-  } else {
-    for (size_t i = 1; i + 1 < idx.size(); ++i) tris.insert(tris.end(), {idx[i], idx[i + 1], idx[0]});
-  }
+  if (mode == TINYGLTF_MODE_TRIANGLES && idx.size() % 3)
+    out_.warnings.push_back(ctx + ": " + std::to_string(idx.size()) +
+                            " indices is not a multiple of 3; the last ones are ignored");
+  std::vector<uint32_t> tris = expandTriangles(mode, idx);
   trianglesSeen_ += tris.size() / 3;
   if (trianglesSeen_ > opt_.maxTriangles)
     fail(ctx + ": the block would have more than " + std::to_string(opt_.maxTriangles) + " triangles");
@@ -911,6 +901,21 @@ GltfLoadResult loadGltf(const fs::path& file, const GltfLoadOptions& options) {
   out.files.push_back(file);
   Reader(bytes, name, file.parent_path(), options, out).run();
   return out;
+}
+
+std::vector<uint32_t> expandTriangles(int mode, const std::vector<uint32_t>& idx) {
+  std::vector<uint32_t> tris;
+  if (mode == TINYGLTF_MODE_TRIANGLES) {
+    tris.assign(idx.begin(), idx.begin() + long(idx.size() / 3 * 3));
+  } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+    for (size_t i = 0; i + 2 < idx.size(); ++i) {
+      const size_t a = i, b = i + 1 + i % 2, c = i + 2 - i % 2;
+      tris.insert(tris.end(), {idx[a], idx[b], idx[c]});
+    }
+  } else if (mode == TINYGLTF_MODE_TRIANGLE_FAN) {
+    for (size_t i = 1; i + 1 < idx.size(); ++i) tris.insert(tris.end(), {idx[i], idx[i + 1], idx[0]});
+  }
+  return tris;
 }
 
 int gltfComponentSize(int componentType) {

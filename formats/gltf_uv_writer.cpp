@@ -171,19 +171,8 @@ struct GltfUvWriter::Impl {
     for (uint32_t v : idx)
       if (v >= nv) fail(ctx + ": index " + std::to_string(v) + " is out of range");
     const int mode = p.value("mode", 4);
-    std::vector<uint32_t> tris;
-    if (mode == 4) tris.assign(idx.begin(), idx.begin() + (idx.size() / 3) * 3);
-    else if (mode == 5) {
-      for (size_t i = 0; i + 2 < idx.size(); ++i) {
-        size_t a = i, b = i + 1 + i % 2, c = i + 2 - i % 2;
-        tris.insert(tris.end(), {idx[a], idx[b], idx[c]});
-      }
-    } else if (mode == 6) {
-      for (size_t i = 1; i + 1 < idx.size(); ++i) tris.insert(tris.end(), {idx[i], idx[i + 1], idx[0]});
-    } else {
-      fail(ctx + ": mode " + std::to_string(mode) + " has no triangles");
-    }
-    return tris;
+    if (mode < 4 || mode > 6) fail(ctx + ": mode " + std::to_string(mode) + " has no triangles");
+    return expandTriangles(mode, idx);  // the reader's expansion: the same triangles in the same order
   }
 
   // Does a texture of the primitive's material read TEXCOORD_set?
