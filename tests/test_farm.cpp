@@ -125,8 +125,14 @@ TEST(Farm, ReferenceShardsMergeToOneRun) {
   ASSERT_EQ(m.code, 0) << m.err;
   // The shard manifests are gone; the folder is one run's (level.gltf included), byte for byte.
   expectSameFolder(d / "one", d / "out");
-  // --merge and --shard exclude each other; so do shards of another layout.
+  // --merge and --shard exclude each other; shards of another layout are refused, naming the file.
   EXPECT_EQ(runAobake(ref + " --merge --shard 0/3").code, 2);
+  fs::copy_file(d / "level.json", d / "other.json");
+  for (int i = 0; i < 2; ++i)
+    ASSERT_EQ(runAobake(ref + " --shard " + std::to_string(i) + "/2").code, 0);
+  RunResult o = runAobake("reference " + q(d / "other.json") + " -o " + q(d / "out") + " --samples 16 -q --merge");
+  EXPECT_EQ(o.code, 3);
+  EXPECT_NE(o.err.find("a shard of"), std::string::npos) << o.err;
 }
 
 TEST(Farm, MapsAreBitIdenticalAcrossEmbreeInstructionSets) {

@@ -66,11 +66,13 @@ void writeLevelManifest(json& m, const fs::path& outDir, const Layout& layout, c
   finish();
 }
 
-std::vector<size_t> firstInstanceOfBlocks(const Layout& layout) {
-  std::vector<size_t> first(layout.blockNames.size(), SIZE_MAX);
-  for (size_t i = 0; i < layout.instances.size(); ++i)
-    if (first[layout.instances[i].blockIndex] == SIZE_MAX) first[layout.instances[i].blockIndex] = i;
-  return first;
+std::vector<std::string> blockUses(const Layout& layout) {
+  std::vector<std::string> who(layout.blockNames.size());
+  for (size_t i = layout.instances.size(); i-- > 0;) {  // the first use wins
+    const LayoutInstance& li = layout.instances[i];
+    who[size_t(li.blockIndex)] = pathString(layout.file) + ": " + describeInstance(i, li.name) + ", block \"" + li.block + "\"";
+  }
+  return who;
 }
 
 std::pair<fs::path, fs::path> writeInstanceMap(const fs::path& dir, const std::string& stem, int width, int height,
@@ -268,16 +270,17 @@ void copyAtomically(const fs::path& src, const fs::path& dst) {
 json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const AssembleOptions& opt,
                    const ProgressFn& progress, const LogFn& log) {
   auto t0 = std::chrono::steady_clock::now();
+  if (!std::isfinite(opt.lookupOffset) || opt.lookupOffset < 0 || opt.lookupOffset > 1)
+    throw InputError("--lookup-offset must lie in [0, 1] (grid point spacings), got " + std::to_string(opt.lookupOffset));
   Layout layout = readLayout(layoutFile);
   const std::string lname = pathString(layoutFile);
 
   // Read every block the layout uses (and only those), naming the first instance that uses each.
   std::vector<BakedBlock> blocks(layout.blockNames.size());
-  const std::vector<size_t> firstUse = firstInstanceOfBlocks(layout);
+  const std::vector<std::string> uses = blockUses(layout);
   size_t need = 0;
   for (size_t b = 0; b < blocks.size(); ++b) {
-    const auto& inst = layout.instances[firstUse[b]];
-    const std::string who = lname + ": " + describeInstance(firstUse[b], inst.name) + ", block \"" + inst.block + "\"";
+    const std::string& who = uses[b];
     fs::path report = layout.blocks.at(layout.blockNames[b]);
     std::error_code ec;
     if (!fs::is_regular_file(report, ec)) throw InputError(who + ": " + pathString(report) + " not found (bake the block first)");
@@ -290,10 +293,7 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
     }
   }
   // All blocks must agree on D: grids and maps baked with different ray distances do not composite.
-  for (size_t b = 1; b < blocks.size(); ++b) {
-    const auto& inst = layout.instances[firstUse[b]];
-    requireSameDistance(blocks[0], blocks[b], lname + ": " + describeInstance(firstUse[b], inst.name) + ", block \"" + inst.block + "\"");
-  }
+  for (size_t b = 1; b < blocks.size(); ++b) requireSameDistance(blocks[0], blocks[b], uses[b]);
   std::vector<float> table;
   int tableSize = 0;
   if (!opt.tclipFile.empty()) table = readTclipTable(opt.tclipFile, tableSize);
@@ -305,8 +305,6 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
   if (ec) throw OutputError(pathString(outDir) + ": cannot create the output folder: " + ec.message());
   removeStaleTemporaries(outDir);
 
-  if (!std::isfinite(opt.lookupOffset) || opt.lookupOffset < 0 || opt.lookupOffset > 1)
-    throw InputError("--lookup-offset must lie in [0, 1] (grid point spacings), got " + std::to_string(opt.lookupOffset));
   const std::string model = occlusionModelName(opt.model), lookup = gridLookupName(opt.lookup);
   const float distance = blocks.empty() ? 1.0f : blocks[0].distance;
   // What a previous run's maps depend on besides the blocks and the instances (--previous).

@@ -59,8 +59,9 @@ void writeLevelManifest(nlohmann::json& m, const std::filesystem::path& outDir, 
                         bool gltf, bool glb, const nlohmann::json& about, const LogFn& log,
                         std::chrono::steady_clock::time_point start);
 
-// For every block of a layout, the index of the first instance that uses it (messages name it).
-std::vector<size_t> firstInstanceOfBlocks(const Layout& layout);
+// For every block of a layout, how messages name it: by the first instance that uses it,
+// "LAYOUT: instance 3 \"w0\", block \"wall\"".
+std::vector<std::string> blockUses(const Layout& layout);
 
 // Writes an instance's map as STEM.ao.exr (with the common header, `content` and `attributes`) and
 // STEM.ao.png in `dir`; returns {exr, png}.

@@ -66,11 +66,10 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
     throw InputError("--contact must lie in [0, 0.5] (a fraction of the ray distance), got " + std::to_string(opt.contactFraction));
 
   std::vector<RefBlock> blocks(layout.blockNames.size());
-  const std::vector<size_t> firstUse = firstInstanceOfBlocks(layout);
+  const std::vector<std::string> uses = blockUses(layout);
   size_t need = 0;
   for (size_t b = 0; b < blocks.size(); ++b) {
-    const auto& inst = layout.instances[firstUse[b]];
-    const std::string who = lname + ": " + describeInstance(firstUse[b], inst.name) + ", block \"" + inst.block + "\"";
+    const std::string& who = uses[b];
     RefBlock& R = blocks[b];
     try {
       R.baked = readBakedBlock(layout.blocks.at(layout.blockNames[b]), false, layout.blockNames[b]);
@@ -336,9 +335,9 @@ json mergeReferenceShards(const fs::path& layoutFile, const fs::path& outDir, co
   for (const std::string& b : layout.blockNames) blocks.push_back(readBakedBlock(layout.blocks.at(b), false, b));
   std::vector<const BakedBlock*> baked;
   for (const auto& b : blocks) baked.push_back(&b);
-  writeLevelManifest(m, outDir, layout, baked, pngs, opt.gltf, opt.glb, referenceAbout(m), log, t0);
-  m["seconds"] = seconds + m["seconds"].get<double>();  // the shards' and the merge's
-  writeTextAtomically(outDir / "manifest.json", m.dump(2) + "\n");
+  // "seconds": the shards' and the merge's (as if the merge had started when the shards did).
+  const auto start = t0 - std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(seconds));
+  writeLevelManifest(m, outDir, layout, baked, pngs, opt.gltf, opt.glb, referenceAbout(m), log, start);
   for (const auto& [i, f] : files) fs::remove(f, ec);
   return m;
 }
