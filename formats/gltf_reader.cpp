@@ -744,6 +744,7 @@ void Reader::addPrimitive(int node, int mesh, int prim, const glm::dmat4& nodeWo
     if (t.x == t.y || t.y == t.z || t.x == t.z || !(glm::dot(cr, cr) > 0.0f)) { ++degenerate; continue; }
     bm.triangles.push_back(t + glm::uvec3(base));
     bm.triSource.push_back(srcIndex);
+    bm.triInPrimitive.push_back(uint32_t(f));
   }
   // Vertices whose normals could not be computed (only on degenerate triangles) get any unit vector.
   for (size_t i = base; i < bm.normals.size(); ++i)

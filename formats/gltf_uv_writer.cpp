@@ -383,31 +383,7 @@ GltfUvWriteStats GltfUvWriter::write(const fs::path& outGlb, const std::vector<P
         break;
       }
 
-    // Match the reader's triangles to the file's, in order.
-    std::vector<uint32_t> tris = I.triangles(*src, nv, ctx);
-    const size_t nt = tris.size() / 3;
-    std::vector<glm::vec2> cornerUv(tris.size(), glm::vec2(0));
-    std::vector<uint8_t> cornerSet(tris.size(), 0);
-    size_t k = 0;
-    for (size_t f = 0; f < nt && k < pu.triangles.size(); ++f) {
-      const auto& t = pu.triangles[k];
-      const uint32_t a = tris[3 * f], b = tris[3 * f + 1], c = tris[3 * f + 2];
-      bool same = t.v[0] == a && t.v[1] == b && t.v[2] == c;
-      bool swapped = t.v[0] == a && t.v[1] == c && t.v[2] == b;
-      if (!same && !swapped) continue;
-      for (int q = 0; q < 3; ++q) {
-        uint32_t v = tris[3 * f + q];
-        int at = t.v[0] == v ? 0 : t.v[1] == v ? 1 : 2;
-        cornerUv[3 * f + q] = t.uv[at];
-        cornerSet[3 * f + q] = 1;
-      }
-      ++k;
-    }
-    if (k != pu.triangles.size())
-      throw Error(ExitCode::Failure, I.name + ": " + ctx + ": the unwrapped triangles do not match the file's (" +
-                                         std::to_string(k) + " of " + std::to_string(pu.triangles.size()) + " matched)");
-
-    // One UV per vertex, or a split?
+    // One UV per vertex, or a split? Decided from the reader's triangles alone.
     auto bits = [](glm::vec2 u) {
       uint64_t x, y;
       uint32_t a, b;
@@ -418,12 +394,15 @@ GltfUvWriteStats GltfUvWriter::write(const fs::path& outGlb, const std::vector<P
     std::vector<glm::vec2> vertexUv(nv, glm::vec2(0));
     std::vector<uint8_t> has(nv, 0);
     bool split = false;
-    for (size_t c = 0; c < tris.size(); ++c) {
-      if (!cornerSet[c]) continue;
-      uint32_t v = tris[c];
-      if (!has[v]) has[v] = 1, vertexUv[v] = cornerUv[c];
-      else if (bits(vertexUv[v]) != bits(cornerUv[c])) split = true;
-    }
+    for (const auto& t : pu.triangles)
+      for (int q = 0; q < 3; ++q) {
+        const uint32_t v = t.v[q];
+        if (v >= nv)
+          throw Error(ExitCode::Failure, I.name + ": " + ctx + ": unwrapped triangle " + std::to_string(t.index) +
+                                             " names vertex " + std::to_string(v) + " of " + std::to_string(nv));
+        if (!has[v]) has[v] = 1, vertexUv[v] = t.uv[q];
+        else if (bits(vertexUv[v]) != bits(t.uv[q])) split = true;
+      }
     ojson& dst = j["meshes"][size_t(pu.mesh)]["primitives"][size_t(pu.primitive)];
     ++stats.primitives;
     if (!split) {
@@ -431,7 +410,30 @@ GltfUvWriteStats GltfUvWriter::write(const fs::path& outGlb, const std::vector<P
       continue;
     }
 
-    // Split: vertices 0..nv-1 keep their index (and their first UV); copies are appended.
+    // Split: the index buffer is rewritten (strips and fans as TRIANGLES), so the file's triangles are
+    // needed; each given triangle is placed by the index the reader recorded, and must be that triangle.
+    std::vector<uint32_t> tris = I.triangles(*src, nv, ctx);
+    const size_t nt = tris.size() / 3;
+    std::vector<glm::vec2> cornerUv(tris.size(), glm::vec2(0));
+    std::vector<uint8_t> cornerSet(tris.size(), 0);
+    for (const auto& t : pu.triangles) {
+      const size_t f = t.index;
+      const bool inRange = f < nt && !cornerSet[3 * f];
+      const uint32_t a = inRange ? tris[3 * f] : 0, b = inRange ? tris[3 * f + 1] : 0, c = inRange ? tris[3 * f + 2] : 0;
+      const bool same = t.v[0] == a && t.v[1] == b && t.v[2] == c, swapped = t.v[0] == a && t.v[1] == c && t.v[2] == b;
+      if (!inRange || (!same && !swapped))
+        throw Error(ExitCode::Failure, I.name + ": " + ctx + ": unwrapped triangle " + std::to_string(t.index) +
+                                           " is not the file's (it has " + std::to_string(nt) + " triangles)");
+      for (int q = 0; q < 3; ++q) {
+        const uint32_t v = tris[3 * f + q];
+        cornerUv[3 * f + q] = t.uv[t.v[0] == v ? 0 : t.v[1] == v ? 1 : 2];
+        cornerSet[3 * f + q] = 1;
+      }
+    }
+    // Vertices 0..nv-1 keep their index and the UV of their first corner in file order; copies are appended.
+    std::fill(has.begin(), has.end(), 0);
+    for (size_t c = 0; c < tris.size(); ++c)
+      if (cornerSet[c] && !has[tris[c]]) has[tris[c]] = 1, vertexUv[tris[c]] = cornerUv[c];
     ++stats.splitPrimitives;
     std::vector<uint32_t> origin(nv);
     for (size_t v = 0; v < nv; ++v) origin[v] = uint32_t(v);

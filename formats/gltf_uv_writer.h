@@ -5,8 +5,8 @@
 //
 // Per primitive the caller gives the new UV of every triangle corner, for the triangles the glTF reader
 // produced (formats/gltf_reader.h: strips and fans expanded, zero-area triangles skipped, the winding of
-// mirrored instances flipped back: the writer matches them to the file's triangles by their vertex
-// indices, in order).
+// mirrored instances flipped back), each with the index the reader recorded for it among the primitive's
+// triangles (BlockMesh::triInPrimitive); a triangle whose vertices are not that triangle's is an error.
 //   - When every vertex of the primitive gets one UV, only TEXCOORD_N is added (an accessor of float VEC2
 //     with one element per vertex; vertices no kept triangle uses get (0, 0)).
 //   - When a vertex needs several UVs (it lies on a chart seam), the primitive's vertices are split: the
@@ -32,13 +32,14 @@
 namespace aobake {
 
 struct PrimitiveUvTriangle {
+  uint32_t index = 0;  // which of the primitive's triangles (BlockMesh::triInPrimitive, the reader's record)
   uint32_t v[3];     // the primitive's own vertex indices, in the order the reader's BlockMesh has them
   glm::vec2 uv[3];   // the new UV of each corner
 };
 
 struct PrimitiveUvs {
   int mesh = -1, primitive = -1;
-  std::vector<PrimitiveUvTriangle> triangles;  // in the reader's order (file order, degenerate ones skipped)
+  std::vector<PrimitiveUvTriangle> triangles;  // any order; each triangle at most once
 };
 
 struct GltfUvWriteStats {

@@ -26,6 +26,7 @@
 #include "cli_runner.h"
 #include "formats/file_util.h"
 #include "formats/gltf_reader.h"
+#include "formats/gltf_uv_writer.h"
 #include "formats/gltf_writer.h"
 #include "gltf_fixtures.h"
 #include "mesh_builders.h"
@@ -682,6 +683,70 @@ TEST(Unwrap, GltfStripWithSharedVerticesIsSplit) {
   GltfLoadOptions lo;
   lo.uvSet = 1;
   checkLayout(loadGltf(out, lo).mesh, 128, defaultGutter(128), "fold");
+}
+
+TEST(Unwrap, WriterPlacesTrianglesByTheReadersRecord) {
+  // A fan (0,0,1) (0,1,2) (0,2,3) (0,3,3): the first and last are zero-area, so the reader keeps the
+  // fan's triangles 1 and 2 and records those indices; the writer places corner UVs by them, in any order,
+  // and refuses an index that names another triangle.
+  fs::path dir = scratchDir("unwrap-record");
+  QuadData q;
+  q.idx = {0, 0, 1, 2, 3, 3};
+  json j = quadGltf(q);
+  j["meshes"][0]["primitives"][0]["mode"] = 6;
+  writeJson(dir / "fan.gltf", j);
+  GltfLoadOptions lo;
+  lo.uvSet = -1;
+  lo.requireUv = false;
+  GltfLoadResult r = loadGltf(dir / "fan.gltf", lo);
+  ASSERT_EQ(r.mesh.triangles.size(), 2u);
+  EXPECT_EQ(r.degenerateTriangles, 2u);
+  EXPECT_EQ(r.mesh.triInPrimitive, (std::vector<uint32_t>{1, 2}));
+  // Each triangle its own chart: vertices 0 and 2 need two UVs each (a split).
+  std::vector<PrimitiveUvTriangle> tris(2);
+  for (size_t t = 0; t < 2; ++t) {
+    tris[t].index = r.mesh.triInPrimitive[t];
+    for (int k = 0; k < 3; ++k) {
+      tris[t].v[k] = r.mesh.triangles[t][k];
+      tris[t].uv[k] = glm::vec2(0.1f + 0.5f * float(t) + 0.1f * float(k), 0.2f);
+    }
+  }
+  GltfUvWriter w(dir / "fan.gltf");
+  auto write = [&](const std::vector<PrimitiveUvTriangle>& given, const char* name) {
+    GltfUvWriteStats st = w.write(dir / name, {PrimitiveUvs{0, 0, given}}, -1);
+    EXPECT_EQ(st.splitPrimitives, 1u);
+    EXPECT_EQ(st.addedVertices, 2u);
+    return readFileBytes(dir / name);
+  };
+  std::vector<uint8_t> forward = write(tris, "forward.glb");
+  EXPECT_EQ(write({tris[1], tris[0]}, "reversed.glb"), forward);
+  json o = glbJson(dir / "forward.glb");
+  EXPECT_EQ(o["meshes"][0]["primitives"][0]["mode"], 4);
+  const auto& ia = o["accessors"][o["meshes"][0]["primitives"][0]["indices"].get<int>()];
+  EXPECT_EQ(ia["count"], 12);  // all four of the fan's triangles, the zero-area ones kept
+  lo.uvSet = 1;
+  GltfLoadResult back = loadGltf(dir / "forward.glb", lo);
+  ASSERT_EQ(back.mesh.triangles.size(), 2u);
+  for (size_t t = 0; t < 2; ++t)
+    for (int k = 0; k < 3; ++k) {
+      // Corners in the file's winding: the UV given for the same position.
+      const glm::vec3 p = back.mesh.positions[back.mesh.triangles[t][k]];
+      const int at = int(std::find_if(tris[t].v, tris[t].v + 3, [&](uint32_t v) { return r.mesh.positions[v] == p; }) - tris[t].v);
+      ASSERT_LT(at, 3);
+      EXPECT_EQ(back.mesh.uvs[back.mesh.triangles[t][k]], tris[t].uv[at]);
+    }
+  for (uint32_t wrong : {0u, 3u, 4u, 99u}) {
+    std::vector<PrimitiveUvTriangle> bad = tris;
+    bad[0].index = wrong;
+    try {
+      w.write(dir / "bad.glb", {PrimitiveUvs{0, 0, bad}}, -1);
+      ADD_FAILURE() << "index " << wrong << " accepted";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code, ExitCode::Failure);
+      EXPECT_NE(std::string(e.what()).find("is not the file's"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_FALSE(fs::exists(dir / "bad.glb"));
 }
 
 TEST(Unwrap, ExternalBufferAndUvOutChoices) {

@@ -29,6 +29,10 @@ struct BlockMesh {
   std::vector<glm::vec2> uvs;        // the chosen UV set (empty when none was requested)
   std::vector<glm::uvec3> triangles; // indices into the vertex arrays, CCW = front
   std::vector<uint32_t> triSource;   // per triangle: index into sources
+  // Per triangle: its index among its primitive's triangles as glTF defines them (strips and fans
+  // expanded, before zero-area ones are skipped), so that a writer editing the file finds it without
+  // expanding again. Filled by the glTF reader; empty for meshes built otherwise.
+  std::vector<uint32_t> triInPrimitive;
   std::vector<PrimitiveSource> sources;
 
   bool hasUv() const { return !uvs.empty(); }

@@ -847,6 +847,7 @@ BlockMesh meshWithUnwrap(const BlockMesh& mesh, const MeshUnwrap& u) {
     }
     m.triangles.emplace_back(base, base + 1, base + 2);
     m.triSource.push_back(mesh.triSource.empty() ? 0 : mesh.triSource[t]);
+    if (t < mesh.triInPrimitive.size()) m.triInPrimitive.push_back(mesh.triInPrimitive[t]);
   }
   return m;
 }
@@ -904,7 +905,9 @@ UnwrapResult unwrapGltf(const fs::path& in, const GltfLoadResult& loaded, const 
     throw InputError(name + ": " + e.what());
   }
 
-  // Per primitive: the reader's triangles with their new corner UVs, in order.
+  // Per primitive: the reader's triangles with their new corner UVs and their place in the file.
+  if (mesh.triInPrimitive.size() != mesh.triangles.size())
+    throw Error(ExitCode::Failure, name + ": the block's triangles carry no record of their place in the file");
   std::vector<PrimitiveUvs> prims;
   std::vector<int> primOf(mesh.sources.size(), -1);
   for (size_t s = 0; s < mesh.sources.size(); ++s)
@@ -916,6 +919,7 @@ UnwrapResult unwrapGltf(const fs::path& in, const GltfLoadResult& loaded, const 
     if (!include[t]) continue;
     const uint32_t s = mesh.triSource[t];
     PrimitiveUvTriangle pt;
+    pt.index = mesh.triInPrimitive[t];
     for (int k = 0; k < 3; ++k) {
       pt.v[k] = mesh.triangles[t][k] - base[s];
       pt.uv[k] = mu.cornerUv[3 * t + k];
