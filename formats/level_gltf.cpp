@@ -209,10 +209,20 @@ InstanceNodes instanceNodes(const glm::dmat4& m) {
 constexpr int kVertexData = 1, kIndexData = 2, kOtherData = 4;
 constexpr int kArrayBuffer = 34962, kElementArrayBuffer = 34963;
 
-// The level being assembled: the glTF arrays in output order and the bytes of its one buffer.
+// An image whose file is referred to or embedded depending on the target (.gltf or .glb): resolved by
+// Level::resolveImages once per target, so that blocks are imported once for both.
+struct PendingImage {
+  int image = -1;       // index into Level::images
+  fs::path file;        // absolute, normalized
+  std::string mime;     // known type (AO maps); empty for a block's image, whose type is found from its bytes
+  std::string where;    // for warnings: "FILE: image I"
+};
+
+// The level being assembled: the glTF arrays in output order and the bytes of its one buffer. Everything
+// but the images in `pending` is the same for a .gltf and a .glb target.
 struct Level {
-  fs::path outDir;  // absolute, normalized
-  bool embed = false;  // a .glb: image files go into the buffer
+  fs::path outDir;  // absolute, normalized (set per target)
+  bool embed = false;  // a .glb: image files go into the buffer (set per target)
   json accessors = json::array(), bufferViews = json::array(), images = json::array(), samplers = json::array(),
        textures = json::array(), materials = json::array(), meshes = json::array(), nodes = json::array();
   std::vector<uint8_t> bin;
@@ -222,8 +232,10 @@ struct Level {
   std::map<fs::path, int> fileImages;   // absolute file -> image: a kit's shared texture is one image
   std::vector<int> accessorRoles;       // per accessor: kVertexData | kIndexData | kOtherData
   size_t externalImageFiles = 0;        // image files referenced by URI (not embedded)
+  std::vector<PendingImage> pending;
 
   void setViewTargets();
+  void resolveImages(const fs::path& target);
 
   // Appends `bytes` to the buffer (4-byte aligned) as a bufferView of their own; returns its index.
   int embedBytes(const std::vector<uint8_t>& bytes) {
@@ -268,6 +280,31 @@ void Level::setViewTargets() {
     if (bufferViews[v].contains("target")) continue;
     if (roles[v] == kVertexData) bufferViews[v]["target"] = kArrayBuffer;
     else if (roles[v] == kIndexData) bufferViews[v]["target"] = kElementArrayBuffer;
+  }
+}
+
+// Per target: a .glb embeds every image file of a known type (a bufferView image needs a mimeType), a
+// .gltf refers to each (copies of those outside its folder go into textures/, Level::uriFor).
+void Level::resolveImages(const fs::path& target) {
+  outDir = absoluteNormal(target).parent_path();
+  embed = isGlbTarget(target);
+  for (const PendingImage& pi : pending) {
+    json& out = images[size_t(pi.image)];
+    std::error_code ec;
+    const bool exists = fs::is_regular_file(pi.file, ec);
+    if (embed && exists) {
+      std::vector<uint8_t> bytes = readFileBytes(pi.file);
+      std::string mime = !pi.mime.empty() ? pi.mime : out.value("mimeType", "");
+      if (mime.empty() && !imageKind(bytes.data(), bytes.size()).empty()) mime = "image/" + imageKind(bytes.data(), bytes.size());
+      if (!mime.empty()) {
+        out["bufferView"] = embedBytes(bytes);
+        out["mimeType"] = mime;
+        continue;
+      }
+      warnings.push_back(pi.where + " " + pathString(pi.file) + " is of no known image type; the level refers to it instead of embedding it");
+    }
+    out["uri"] = uriFor(pi.file);
+    ++externalImageFiles;
   }
 }
 
@@ -478,26 +515,9 @@ int BlockImporter::image(int i) {
       p = absoluteNormal(p);
       if (auto it = level_.fileImages.find(p); it != level_.fileImages.end()) return images_[i] = it->second;
       std::error_code ec;
-      const bool exists = fs::is_regular_file(p, ec);
-      // A .glb embeds the image when its type is known (a bufferView image needs a mimeType).
-      std::vector<uint8_t> bytes;
-      std::string mime;
-      if (level_.embed && exists) {
-        bytes = readFileBytes(p);
-        mime = out.value("mimeType", "");
-        if (mime.empty() && !imageKind(bytes.data(), bytes.size()).empty()) mime = "image/" + imageKind(bytes.data(), bytes.size());
-      }
-      if (!mime.empty()) {
-        out["bufferView"] = level_.embedBytes(bytes);
-        out["mimeType"] = mime;
-      } else {
-        if (!exists)
-          level_.warnings.push_back(name_ + ": " + where + " " + pathString(p) + " does not exist; the level refers to it anyway");
-        else if (level_.embed)
-          level_.warnings.push_back(name_ + ": " + where + " " + pathString(p) + " is of no known image type; the level refers to it instead of embedding it");
-        out["uri"] = level_.uriFor(p);
-        ++level_.externalImageFiles;
-      }
+      if (!fs::is_regular_file(p, ec))
+        level_.warnings.push_back(name_ + ": " + where + " " + pathString(p) + " does not exist; the level refers to it anyway");
+      level_.pending.push_back({int(level_.images.size()), p, "", name_ + ": " + where});
       level_.fileImages[p] = int(level_.images.size());
     }
   } else {
@@ -740,13 +760,20 @@ bool isGlbTarget(const fs::path& target) {
   return ext == ".glb";
 }
 
+namespace {
+LevelGltfReport writeLevel(Level level, json sceneNodes, const fs::path& target, const json& aobakeExtras);
+}
+
 LevelGltfReport writeLevelGltf(const fs::path& target, const std::vector<LevelGltfBlock>& blocks,
                                const std::vector<LevelGltfInstance>& instances, const json& aobakeExtras) {
-  if (target.filename().empty()) throw OutputError(pathString(target) + ": not a file name");
+  return writeLevelGltfs({target}, blocks, instances, aobakeExtras).at(0);
+}
+
+std::vector<LevelGltfReport> writeLevelGltfs(const std::vector<fs::path>& targets, const std::vector<LevelGltfBlock>& blocks,
+                                             const std::vector<LevelGltfInstance>& instances, const json& aobakeExtras) {
+  for (const fs::path& target : targets)
+    if (target.filename().empty()) throw OutputError(pathString(target) + ": not a file name");
   Level level;
-  level.outDir = absoluteNormal(target).parent_path();
-  level.embed = isGlbTarget(target);
-  const fs::path binPath = target.parent_path() / fs::u8path(pathString(target.stem()) + ".bin");
 
   // Instances first (cheap checks before any block is read): block index, transform, map file.
   auto where = [&](size_t i) { return "instance " + std::to_string(i) + " \"" + instances[i].name + "\""; };
@@ -796,10 +823,8 @@ LevelGltfReport writeLevelGltf(const fs::path& target, const std::vector<LevelGl
                                 {"wrapS", kClampToEdge}, {"wrapT", kClampToEdge}});
       aoSampler = int(level.samplers.size()) - 1;
     }
-    json image = {{"mimeType", "image/" + mapKinds.at(abs)}, {"name", pathString(abs.filename())}};
-    if (level.embed) image["bufferView"] = level.embedBytes(readFileBytes(abs));
-    else image["uri"] = level.uriFor(abs), ++level.externalImageFiles;
-    level.images.push_back(std::move(image));
+    level.pending.push_back({int(level.images.size()), abs, "image/" + mapKinds.at(abs), ""});
+    level.images.push_back({{"mimeType", "image/" + mapKinds.at(abs)}, {"name", pathString(abs.filename())}});
     level.textures.push_back({{"sampler", aoSampler}, {"source", int(level.images.size()) - 1}});
     return mapTextures[abs] = int(level.textures.size()) - 1;
   };
@@ -854,6 +879,20 @@ LevelGltfReport writeLevelGltf(const fs::path& target, const std::vector<LevelGl
     if (!roots.empty()) level.nodes[parent]["children"] = std::move(roots);
   }
 
+  std::vector<LevelGltfReport> reports;
+  for (size_t k = 0; k < targets.size(); ++k) {
+    const bool last = k + 1 == targets.size();
+    reports.push_back(last ? writeLevel(std::move(level), std::move(sceneNodes), targets[k], aobakeExtras)
+                           : writeLevel(level, sceneNodes, targets[k], aobakeExtras));
+  }
+  return reports;
+}
+
+namespace {
+// One target: its images resolved, the document written.
+LevelGltfReport writeLevel(Level level, json sceneNodes, const fs::path& target, const json& aobakeExtras) {
+  level.resolveImages(target);
+  const fs::path binPath = target.parent_path() / fs::u8path(pathString(target.stem()) + ".bin");
   const size_t imageFiles = level.externalImageFiles;
   if (imageFiles > kManyImageFiles)
     level.warnings.push_back(
@@ -924,5 +963,6 @@ LevelGltfReport writeLevelGltf(const fs::path& target, const std::vector<LevelGl
   report.warnings = std::move(level.warnings);
   return report;
 }
+}  // namespace
 
 }  // namespace aobake

@@ -79,6 +79,13 @@ LevelGltfReport writeLevelGltf(const std::filesystem::path& target, const std::v
                                const std::vector<LevelGltfInstance>& instances,
                                const nlohmann::json& aobakeExtras = nlohmann::json::object());
 
+// The same level written to several targets (level.gltf and level.glb together), reading and importing
+// every block once; one report per target, in order. A failure leaves the targets already written.
+std::vector<LevelGltfReport> writeLevelGltfs(const std::vector<std::filesystem::path>& targets,
+                                             const std::vector<LevelGltfBlock>& blocks,
+                                             const std::vector<LevelGltfInstance>& instances,
+                                             const nlohmann::json& aobakeExtras = nlohmann::json::object());
+
 // Whether writeLevelGltf writes `target` as a GLB (its extension is .glb, any case).
 bool isGlbTarget(const std::filesystem::path& target);
 

@@ -774,6 +774,25 @@ TEST_F(LevelGltf, GlbEmbedsEveryMapAndImage) {
   EXPECT_EQ(v["numWarnings"], 0) << issuesText(v);
 }
 
+TEST_F(LevelGltf, BothTargetsInOneCallEqualSeparateCalls) {
+  // assemble --gltf --glb: the blocks are read once for both files, which equal what one call per file writes.
+  const fs::path glb = out / "level.glb";
+  const std::vector<LevelGltfReport> both = writeLevelGltfs({target, glb}, blocks.list, instances);
+  ASSERT_EQ(both.size(), 2u);
+  const std::vector<uint8_t> gltfBytes = fileBytes(target), binBytes = fileBytes(out / "level.bin"), glbBytes = fileBytes(glb);
+  fs::remove(target), fs::remove(out / "level.bin"), fs::remove(glb);
+  const LevelGltfReport one = writeLevelGltf(target, blocks.list, instances), other = writeLevelGltf(glb, blocks.list, instances);
+  EXPECT_EQ(fileBytes(target), gltfBytes);
+  EXPECT_EQ(fileBytes(out / "level.bin"), binBytes);
+  EXPECT_EQ(fileBytes(glb), glbBytes);
+  EXPECT_EQ(both[0].warnings, one.warnings);
+  EXPECT_EQ(both[1].warnings, other.warnings);
+  EXPECT_EQ(both[0].copiedImages, one.copiedImages);
+  EXPECT_GT(one.copiedImages, 0u);  // the .gltf copies outside maps and textures, the .glb embeds them
+  EXPECT_EQ(other.copiedImages, 0u);
+  EXPECT_EQ(both[1].images, other.images);
+}
+
 TEST_F(LevelGltf, BlocksSharingATextureFileShareItsImage) {
   // Two blocks made from the same file (a kit's shared texture, as far as the level can tell).
   blocks.list.push_back({"wall-again", blocks.dir / "wall.gltf", 0});

@@ -54,14 +54,19 @@ void writeLevelManifest(json& m, const fs::path& outDir, const Layout& layout, c
   std::vector<LevelGltfInstance> gi(layout.instances.size());
   for (size_t i = 0; i < gi.size(); ++i)
     gi[i] = {layout.instances[i].name, layout.instances[i].blockIndex, layout.instances[i].transform, pngMaps.at(i)};
-  for (const char* file : {"level.gltf", "level.glb"}) {
-    const bool isGlb = isGlbTarget(file);
-    if (!(isGlb ? glb : gltf)) continue;
-    LevelGltfReport gr = writeLevelGltf(outDir / file, gb, gi, about);
+  std::vector<std::string> files;
+  if (gltf) files.push_back("level.gltf");
+  if (glb) files.push_back("level.glb");
+  std::vector<fs::path> targets;
+  for (const auto& f : files) targets.push_back(outDir / f);
+  const std::vector<LevelGltfReport> reports = writeLevelGltfs(targets, gb, gi, about);  // blocks read once for both
+  std::set<std::string> logged;  // the blocks' warnings are in both reports: logged once
+  for (size_t k = 0; k < files.size(); ++k) {
+    const LevelGltfReport& gr = reports[k];
     for (const auto& w : gr.warnings)
-      if (log) log("warning: " + w);
-    m[isGlb ? "glb" : "gltf"] = {{"file", file}, {"nodes", gr.nodes}, {"materials", gr.materials},
-                                 {"images", gr.images}, {"copiedImages", gr.copiedImages}, {"warnings", gr.warnings}};
+      if (log && logged.insert(w).second) log("warning: " + w);
+    m[isGlbTarget(files[k]) ? "glb" : "gltf"] = {{"file", files[k]}, {"nodes", gr.nodes}, {"materials", gr.materials},
+                                                {"images", gr.images}, {"copiedImages", gr.copiedImages}, {"warnings", gr.warnings}};
   }
   finish();
 }
