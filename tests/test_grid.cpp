@@ -386,3 +386,94 @@ TEST(AoGridSample, OnePointThickAxis) {
   EXPECT_FLOAT_EQ(A, 0.25f);
   EXPECT_FALSE(g.sample(glm::dvec3(0.25, 1.1, 0.5), A, d));
 }
+
+// A slab whose top (y = 0) and bottom (y = -0.2) faces lie on grid planes: the points on those faces are
+// traced from just in front of the face, so each holds the open side's occlusion: the slab fills the half
+// of the sphere behind the face (A = 1/2 within the 0.5 m to the slab's edge, far inside D = 1), d is the
+// face's inward normal, and the point is not interior. Traced on the face itself, a point's value is
+// neither side's (rays start on the surface).
+TEST(GridBake, PointsOnAFaceHoldTheOpenSide) {
+  BlockMesh m;
+  addBox(m, {-2, -0.2f, -2}, {2, 0, 2}, false);
+  BlockScene scene(m, false);
+  GridBakeOptions o;
+  o.points = 32;
+  o.samples = 1024;
+  o.distance = 1.0f;
+  GridBakeResult r = bakeGrid(scene, o);
+  const AoGrid& g = r.grid;
+  int top = -1, bottom = -1;
+  for (int j = 0; j < g.res.y; ++j) {
+    const double y = g.position(0, j, 0).y;
+    if (std::fabs(y) < 1e-6) top = j;
+    if (std::fabs(y + 0.2) < 1e-6) bottom = j;
+  }
+  ASSERT_GE(top, 0) << "the top face is not on a grid plane";
+  ASSERT_GE(bottom, 0) << "the bottom face is not on a grid plane";
+  size_t checked = 0, flagged = 0;
+  double worst = 0;
+  for (int j : {top, bottom})
+    for (int k = 0; k < g.res.z; ++k)
+      for (int i = 0; i < g.res.x; ++i) {
+        const glm::dvec3 p = g.position(i, j, k);
+        const size_t idx = g.index(i, j, k);
+        flagged += r.onSurface[idx];
+        if (std::fabs(p.x) > 1.5 || std::fabs(p.z) > 1.5) continue;
+        EXPECT_EQ(r.interior[idx], 0) << p.x << "," << p.y << "," << p.z;
+        // Sobol points over the sphere: the hit fraction of a half-space is within 0.01 of 1/2 at 1024 rays.
+        EXPECT_NEAR(r.rawA[idx], 0.5, 0.01) << p.x << "," << p.y << "," << p.z;
+        const glm::dvec3 inward(0, j == top ? -1 : 1, 0);
+        EXPECT_GT(glm::dot(glm::dvec3(r.rawD[idx]), inward), 0.999) << p.x << "," << p.y << "," << p.z;
+        worst = std::max(worst, std::fabs(r.rawA[idx] - 0.5));
+        ++checked;
+      }
+  EXPECT_GT(checked, 2 * 15 * 15u);
+  // Retraced: the points on the two faces that were found interior (rounding puts some just outside,
+  // whose value is the open side's already), and no others (the side faces x, z = +-2 are not on grid
+  // planes).
+  size_t onFaces = 0;
+  for (int j : {top, bottom})
+    for (int k = 0; k < g.res.z; ++k)
+      for (int i = 0; i < g.res.x; ++i) {
+        const glm::dvec3 p = g.position(i, j, k);
+        onFaces += std::fabs(p.x) <= 2 && std::fabs(p.z) <= 2;
+      }
+  EXPECT_GT(flagged, onFaces / 4);
+  EXPECT_LE(flagged, onFaces);
+  EXPECT_EQ(r.surfacePoints, flagged);
+  std::printf("slab grid: %zu points on its faces, %zu retraced, worst |A - 1/2| %.4f\n", onFaces, r.surfacePoints, worst);
+}
+
+// A sheet (a quad, open on both sides) on a grid plane: its points have no one open side. Each takes the
+// mean A of the two sides (from either side the quad fills the half of the sphere behind it within D: A = 1/2 at
+// least 0.5 m from its edge) and no direction, and is not interior (not filled).
+TEST(GridBake, PointsOnASheetTakeBothSides) {
+  BlockMesh m;
+  addQuad(m, {-2, 0, -2}, {0, 0, 4}, {4, 0, 0}, {0, 0, 1, 1});
+  BlockScene scene(m, false);
+  GridBakeOptions o;
+  o.points = 32;
+  o.samples = 1024;
+  o.distance = 1.0f;
+  GridBakeResult r = bakeGrid(scene, o);
+  const AoGrid& g = r.grid;
+  int plane = -1;
+  for (int j = 0; j < g.res.y; ++j)
+    if (std::fabs(g.position(0, j, 0).y) < 1e-6) plane = j;
+  ASSERT_GE(plane, 0) << "the quad is not on a grid plane";
+  EXPECT_EQ(r.surfacePoints, 0u);
+  size_t checked = 0;
+  for (int k = 0; k < g.res.z; ++k)
+    for (int i = 0; i < g.res.x; ++i) {
+      const glm::dvec3 p = g.position(i, plane, k);
+      const size_t idx = g.index(i, plane, k);
+      if (std::fabs(p.x) > 1.5 || std::fabs(p.z) > 1.5) continue;
+      EXPECT_EQ(r.onSurface[idx], 2) << p.x << "," << p.z;
+      EXPECT_EQ(r.interior[idx], 0) << p.x << "," << p.z;
+      EXPECT_NEAR(g.A[idx], 0.5, 0.01) << p.x << "," << p.z;
+      EXPECT_EQ(g.d[idx], glm::vec3(0.0f)) << p.x << "," << p.z;
+      ++checked;
+    }
+  EXPECT_GT(checked, 15 * 15u);
+  EXPECT_GE(r.sheetPoints, checked);
+}

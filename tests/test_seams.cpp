@@ -462,11 +462,12 @@ TEST(Seams, LCornerOnAFloor) {
   for (size_t k2 : start) h += b.hidden[k2];
   EXPECT_GT(start.size(), 2000u);
   EXPECT_EQ(h, start.size()) << "b's start face presses against a";
-  // Measured: RMS 0.0145 (plain 0.0266), max 0.289 (plain the same) on the bottom texel row of a's far end
-  // face, 2 cm above the slab near its corner (reference V 0.56, assembled 0.84): a receiver
-  // perpendicular to the floor within its lowest grid cell, where the slab's grid points on its top face
-  // are interior (filled from the layer 0.2 m above) and the lookup is in the Facing case.
-  expectWithin(plane, plain, 0.018, 0.36);
+  // Measured: RMS 0.0092 (plain 0.0243), max 0.211 (plain the same) on b's face in the inner corner's
+  // top texel row (reference V 0.50, assembled 0.71); the floor 7 mm from a's foot is 0.16 too dark
+  // (0.35 against 0.51). Before the slab's grid points on its top face were traced from just above it
+  // (they lay inside the slab by rounding and were filled from the layer 0.2 m up), RMS 0.0145, max 0.289
+  // on a's bottom texel row 2 cm above the slab (assembled 0.84, reference 0.56).
+  expectWithin(plane, plain, 0.012, 0.27);  // RMS: three times the reference noise (0.0039)
 }
 
 TEST(Seams, CrateOnAFloor) {
@@ -495,11 +496,12 @@ TEST(Seams, CrateOnAFloor) {
   EXPECT_EQ(underHidden, under);
   std::printf("  floor: %zu texels under the crate (%zu hidden), %zu hidden in all\n", under, underHidden, hidden);
   EXPECT_LE(hidden, under + 2 * (9 + 14) + 4);  // the footprint (9 x 14 texels) and at most its border rows
-  // Measured: RMS 0.0083 (plain 0.0085), max 0.123 (plain the same) on the floor 1 cm from the crate's
-  // sides (reference V 0.51, assembled 0.39): the crate's grid corners in front of the floor's plane
-  // there are interior points of the crate, so the lookup is in the Facing case (the plain sample, which
-  // blends in the corners under the floor).
-  expectWithin(plane, plain, 0.0105, 0.155);
+  // Measured: RMS 0.0047 (plain 0.0050; 0.0083 before the slab's on-face grid points were retraced),
+  // max 0.123 (plain the same) on the floor 1 cm from the crate's sides (reference V 0.51, assembled
+  // 0.39): the crate's grid corners in front of the floor's plane there are interior points of the
+  // crate, so the lookup is in the Facing case (the plain sample, which blends in the corners under the
+  // floor). The RMS bound is the reference's: three times its noise (0.0025).
+  expectWithin(plane, plain, 0.0078, 0.155);
 }
 
 TEST(Seams, CrateTwoCentimetresFromAWallOnAFloor) {
@@ -528,12 +530,15 @@ TEST(Seams, CrateTwoCentimetresFromAWallOnAFloor) {
   const double backPlane = rmsOn(back, crate.plane), backPlain = rmsOn(back, crate.plain);
   std::printf("  crate's back face: %zu texels, RMS plane %.4f plain %.4f\n", back.size(), backPlane, backPlain);
   EXPECT_GT(back.size(), 500u);
-  // Measured: the back face RMS 0.0344 (plain 0.0968; without leaving out the wall's corners inside the
-  // slab the plane lookup gives the plain value, 0.0968: checked by breaking it); the scene RMS 0.0193
-  // (plain 0.0276; 0.0241 with the break), max 0.289 (the L-corner's: a wall's bottom row at the slab).
-  EXPECT_LE(backPlane, 0.043);
-  EXPECT_LT(backPlane, 0.5 * backPlain);
-  expectWithin(plane, plain, 0.024, 0.36);
+  // Measured: the back face RMS 0.0638 (plain 0.0676; without leaving out the wall's corners inside the
+  // slab 0.0679: checked by breaking it); the scene RMS 0.0157 (plain 0.0212; 0.0164 with the break),
+  // max 0.223 on the back face's bottom texel row (assembled 0.22, reference 0). That row is the product
+  // rule's error: alone, the wall occludes about the upper half of its hemisphere and the floor the
+  // lower half, so V = (1 - 1/2)(1 - 1/2) where the closed gap makes the truth 0. Before the slab's
+  // on-face grid points were retraced, their filled values darkened it by chance (back face 0.0344).
+  EXPECT_LE(backPlane, 0.07);
+  EXPECT_LT(backPlane, backPlain - 0.002);
+  expectWithin(plane, plain, 0.0196, 0.28);
 }
 
 TEST(Seams, PostBetweenTwoWalls) {
@@ -588,8 +593,9 @@ TEST(Seams, ChairOnAFloor) {
   EXPECT_GE(chair.ref["contactTexels"].get<size_t>(), feet.size());
   EXPECT_GT(feet.size(), 4u * 50);
   EXPECT_EQ(feetHidden, feet.size());
-  // Plane no worse than plain (the bounds are the other scenes' business; measured RMS 0.027, max 0.17
-  // on the legs' bottom texel rows, whose sample points lie on the contact line).
+  // Plane no worse than plain (the bounds are the other scenes' business; measured RMS 0.0178, max 0.12
+  // on the floor under the seat; 0.027, max 0.17 on the legs' bottom texel rows before the quad's grid
+  // points on it took both sides' A).
   EXPECT_LE(plane.rms, plain.rms + plane.noiseRms);
 
   // The literal reference (contactFraction 0): no texel hidden, and the feet open. No ray of theirs hits

@@ -188,9 +188,12 @@ TEST(Stiff, NonUniformAndNegativeScaleStayCloseToTheReference) {
   json c = compareOutputs(p.dir / "asm" / "manifest.json", p.dir / "ref" / "manifest.json", {});
   std::printf("non-uniform and negative scale: RMS %.4f max %.4f\n", c["overall"]["rms"].get<double>(),
               c["overall"]["maxAbs"].get<double>());
-  // Measured 0.0694 with the default seeds; the reference's own estimated RMS is 0.010-0.011, which another
-  // seed could move the measured figure by about half of: 0.075 leaves that margin and no more.
-  EXPECT_LT(c["overall"]["rms"].get<double>(), 0.075);
+  // Measured 0.0850 with the default seeds; the reference's own estimated RMS is 0.010-0.011, which another
+  // seed could move the measured figure by about half of: 0.091 leaves that margin and no more. Most of it
+  // is the wall's bottom texel row, which lies exactly in the floor quad's plane at its edge: the reference
+  // sees the quad edge-on there (V = 1), the floor's grid points on the quad hold the limit from either
+  // side (A = 1/2). Without that row the wall's RMS is 0.039 (0.070 before those points took both sides).
+  EXPECT_LT(c["overall"]["rms"].get<double>(), 0.091);
   expectFiniteMap(p.dir / "asm" / "floor.ao.exr");
   expectFiniteMap(p.dir / "asm" / "wall.ao.exr");
 }

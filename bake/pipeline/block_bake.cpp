@@ -467,7 +467,9 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
                    {"seconds", grid.seconds},
                    {"raysPerSecond", grid.seconds > 0 ? double(grid.rays) / grid.seconds : 0.0},
                    {"Am", g.Am},
-                   {"interiorFilled", grid.interiorFilled}};
+                   {"interiorFilled", grid.interiorFilled},
+                   {"surfacePoints", grid.surfacePoints},
+                   {"sheetPoints", grid.sheetPoints}};
   }
   rep["warnings"] = warnings;
   lap("write");  // the maps; the report itself is not timed

@@ -28,6 +28,8 @@ namespace {
 struct PointTrace {
   uint32_t hits = 0, back = 0, probed = 0;
   glm::dvec3 dirSum{0.0};
+  float surface = INFINITY;  // the smallest distance from the point to the plane of a probe ray's hit
+  glm::vec3 surfaceNormal{0.0f};  // that hit triangle's normal
 };
 
 // A grid point's rays, 16 at a time. The first `probes` find their closest hit (which tells a back face:
@@ -48,6 +50,8 @@ PointTrace tracePoint(const BlockScene& scene, RTCIntersectContext& ctx, RayPack
         if (!h.hit) continue;
         ++t.hits;
         t.back += scene.isBackface(h.prim, packet.dir(q));
+        const float dist = h.t * std::fabs(glm::dot(packet.dir(q), scene.triNormal(h.prim)));
+        if (dist < t.surface) t.surface = dist, t.surfaceNormal = scene.triNormal(h.prim);
         t.dirSum += glm::dvec3(packet.dir(q));
       }
       t.probed += m;
@@ -59,6 +63,15 @@ PointTrace tracePoint(const BlockScene& scene, RTCIntersectContext& ctx, RayPack
     k += m;
   }
   return t;
+}
+
+// A point nearer than kOnSurface cells to the plane of a probe ray's hit lies on that face; it is traced
+// again kSurfaceStep cells in front of it (far above float rounding of the positions, far below a cell).
+constexpr double kOnSurface = 1e-4, kSurfaceStep = 1e-3;
+
+// Most of the probe rays hit back faces, or every ray hits: the point lies inside the block's solid.
+bool isInterior(const PointTrace& t, int samples) {
+  return (t.probed > 0 && 2 * t.back > t.probed) || t.hits == uint32_t(samples);
 }
 
 bool isBorder(const glm::ivec3& r, int i, int j, int k) {
@@ -111,6 +124,11 @@ GridBakeResult bakeGrid(const BlockScene& scene, const GridBakeOptions& opt, con
   const float tfar = opt.distance;
   const int samples = std::max(1, opt.samples);
 
+  double spacing = INFINITY;
+  for (int a = 0; a < 3; ++a)
+    if (g.res[a] > 1) spacing = std::min(spacing, double(g.bounds.hi[a] - g.bounds.lo[a]) / double(g.res[a] - 1));
+  if (!std::isfinite(spacing)) spacing = 0.0;
+  r.onSurface.assign(N, 0);
   ProgressTracker tracker(progress, "grid", N);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, N, 16), [&](const tbb::blocked_range<size_t>& range) {
     RTCIntersectContext ctx;
@@ -121,17 +139,41 @@ GridBakeResult bakeGrid(const BlockScene& scene, const GridBakeOptions& opt, con
           k = int(idx / (size_t(g.res.x) * size_t(g.res.y)));
       glm::vec3 p(g.position(i, j, k));
       PointTrace t = tracePoint(scene, ctx, packet, p, gridPointSeed(idx, opt.seed), samples, tfar, opt.insideProbes);
+      // A point on one of the block's faces (a face on a grid plane: a slab's top at y = 0) is found
+      // interior (its rays start on the surface, or float rounding put it just inside) and would be
+      // filled with its neighbours' mean, though receivers flush with the face beside the block need the
+      // open side's value there. When just behind the face is inside the solid (its probe rays say so),
+      // the point is traced again from kSurfaceStep cells in front of the face (along its normal). A point
+      // on a sheet (a quad: open on both sides) has no one open side: it takes the mean A of both sides
+      // and no direction.
+      if (t.surface < float(kOnSurface * spacing) && isInterior(t, samples)) {
+        const glm::vec3 step = float(kSurfaceStep * spacing) * t.surfaceNormal;
+        const uint32_t seed = gridPointSeed(idx, opt.seed);
+        const int probes = std::min(samples, std::max(1, opt.insideProbes));
+        const bool solid = isInterior(tracePoint(scene, ctx, packet, p - step, seed, probes, tfar, probes), probes);
+        t = tracePoint(scene, ctx, packet, p + step, seed, samples, tfar, opt.insideProbes);
+        r.onSurface[idx] = solid ? 1 : 2;
+        if (!solid) {
+          const PointTrace b = tracePoint(scene, ctx, packet, p - step, seed, samples, tfar, opt.insideProbes);
+          r.rawA[idx] = g.A[idx] = float(double(t.hits + b.hits) / double(2 * samples));
+          r.interior[idx] = 0;  // and d stays zero
+          continue;
+        }
+      }
       float a = float(double(t.hits) / double(samples));
       r.rawA[idx] = a;
       g.A[idx] = a;
       double len = glm::length(t.dirSum);
       if (g.hasDirection && len > 0) g.d[idx] = r.rawD[idx] = glm::vec3(t.dirSum / len);
-      r.interior[idx] = ((t.probed > 0 && 2 * t.back > t.probed) || t.hits == uint32_t(samples)) ? 1 : 0;
+      r.interior[idx] = isInterior(t, samples) ? 1 : 0;
     }
     tracker.add(range.size());
   });
   checkEmbree("tracing the grid's rays");
-  r.rays = uint64_t(N) * uint64_t(samples);
+  for (uint8_t s : r.onSurface) r.surfacePoints += s == 1, r.sheetPoints += s == 2;
+  // Points on a face are traced again (and probed behind it), points on a sheet on both sides.
+  r.rays = uint64_t(N + r.surfacePoints + 2 * r.sheetPoints) * uint64_t(samples) +
+           uint64_t(r.surfacePoints + r.sheetPoints) * uint64_t(std::min(samples, std::max(1, opt.insideProbes)));
 
   // Interior fill, in waves: every unknown point with known face neighbours takes the mean of their A;
   // all points of a wave are computed from the previous wave's values. A filled point's d is zero ("no

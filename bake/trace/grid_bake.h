@@ -4,6 +4,13 @@
 // nothing, so the border is 0); with D = infinity grown by `margin` times the box's largest extent.
 // Each grid point casts `samples` rays uniformly over the full sphere (Owen-scrambled Sobol, seeded per
 // point): A = hit fraction, d = normalized sum of the hit directions.
+// A point that lies on one of the block's faces (a face on a grid plane: a floor slab's top at y = 0; its
+// first 16 rays find a hit whose plane passes within 1e-4 cells of it) is found interior (its rays start
+// on the surface, or float rounding put it just inside). When 1e-3 cells behind the face is inside the
+// solid (16 probe rays), it is traced again from 1e-3 cells in front of the face (along its normal): it
+// holds the open side's occlusion, as receivers flush with the face beside the block need, instead of
+// the mean of its neighbours. A point on a sheet (a quad, open on both sides) takes the mean A of the two
+// sides (traced 1e-3 cells in front of and behind it) and no direction.
 // Interior points (most of their first 16 rays hit back faces, or every ray hits) are replaced by the mean of their
 // non-interior face neighbours, in waves until none is left, so trilinear filtering at the surface does
 // not over-darken; their direction is zero (no direction), so lookups next to a surface take d from
@@ -40,7 +47,12 @@ struct GridBakeResult {
   std::vector<float> rawA;        // hit fractions as traced (before fill and renormalization)
   std::vector<glm::vec3> rawD;    // average hit directions as traced (when the grid has direction)
   std::vector<uint8_t> interior;  // points found interior
+  std::vector<uint8_t> onSurface; // 1: the point lay on a solid's face and was traced from just in front
+                                  // of it; 2: on a sheet, traced on both sides
   size_t interiorFilled = 0;
+  size_t surfacePoints = 0;       // points with onSurface 1
+  size_t sheetPoints = 0;         // points with onSurface 2
+
   uint64_t rays = 0;
   double seconds = 0;
 };
