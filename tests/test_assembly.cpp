@@ -14,6 +14,7 @@
 #include "bake/pipeline/level_assembly.h"
 #include "cli_runner.h"
 #include "bake/runtime/exr_io.h"
+#include "bake/runtime/tclip.h"
 #include "formats/gltf_writer.h"
 #include "mesh_builders.h"
 
@@ -95,6 +96,33 @@ double boxOcclusion(glm::dvec3 p, glm::dvec3 lo, glm::dvec3 hi, double D, int n 
   return double(hits) / (double(n) * n);
 }
 
+// The cone model at p itself, without a grid (DESIGN.md 2): A and d of the box [lo, hi] within D over
+// the full sphere (a spherical Fibonacci lattice of n directions), then 1 - T_clip(n . d, A) for the
+// normal +y. What the assembly would give with exact grid values at every receiver.
+double coneModelV(glm::dvec3 p, glm::dvec3 lo, glm::dvec3 hi, double D, int n = 16384) {
+  int hits = 0;
+  glm::dvec3 sum(0.0);
+  for (int i = 0; i < n; ++i) {
+    const double z = 1 - 2 * (i + 0.5) / n, r = std::sqrt(1 - z * z), phi = M_PI * (1 + std::sqrt(5.0)) * (i + 0.5);
+    const glm::dvec3 dir(r * std::cos(phi), z, r * std::sin(phi));
+    double t0 = 0, t1 = D;
+    bool hit = true;
+    for (int k = 0; k < 3 && hit; ++k) {
+      if (std::fabs(dir[k]) < 1e-15) {
+        hit = p[k] >= lo[k] && p[k] <= hi[k];
+        continue;
+      }
+      double ta = (lo[k] - p[k]) / dir[k], tb = (hi[k] - p[k]) / dir[k];
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta), t1 = std::min(t1, tb);
+      hit = t0 <= t1;
+    }
+    if (hit) ++hits, sum += dir;
+  }
+  const double A = double(hits) / n, len = glm::length(sum);
+  return 1.0 - tclip(len > 0 ? sum.y / len : 0.0, A);
+}
+
 struct FloorMap {
   std::vector<float> V;
   std::vector<glm::vec3> pos;
@@ -146,7 +174,7 @@ TEST(Assembly, FloorAgainstWallMatchesQuadratureOfTheTruth) {
                                                               instance("wall", "wall", translate(0, 0, -2.1))}));
   FloorMap dir = floorMap(k, assemble(k, layout, "directional"), "floor");
   FloorMap simple = floorMap(k, assemble(k, layout, "simple", true), "floor");
-  double s2d = 0, s2s = 0, maxd = 0, maxs = 0;
+  double s2d = 0, s2s = 0, s2m = 0, maxd = 0, maxs = 0;
   size_t n = 0;
   for (size_t i = 0; i < dir.V.size(); ++i) {
     if (!dir.covered[i]) continue;
@@ -154,18 +182,24 @@ TEST(Assembly, FloorAgainstWallMatchesQuadratureOfTheTruth) {
     double truth = 1.0 - boxOcclusion(p, {-2, 0, -2.2}, {2, 2, -2.0}, D);
     double ed = dir.V[i] - truth, es = simple.V[i] - truth;
     s2d += ed * ed, s2s += es * es, maxd = std::max(maxd, std::fabs(ed)), maxs = std::max(maxs, std::fabs(es));
+    if (i % 4 == 0) s2m += 4 * std::pow(coneModelV(p + glm::dvec3(0, 1e-6, 0), {-2, 0, -2.2}, {2, 2, -2.0}, D) - truth, 2);
     ++n;
   }
-  double rmsd = std::sqrt(s2d / n), rmss = std::sqrt(s2s / n);
-  std::printf("floor against wall, %zu texels: directional RMS %.4f max %.4f; simple RMS %.4f max %.4f\n", n, rmsd, maxd,
-              rmss, maxs);
-  // Measured RMS 0.0135, max 0.083 (cone, plane; the plain lookup gives the same here: within one cell of
+  double rmsd = std::sqrt(s2d / n), rmss = std::sqrt(s2s / n), rmsm = std::sqrt(s2m / n);
+  std::printf("floor against wall, %zu texels: directional RMS %.4f max %.4f; simple RMS %.4f max %.4f; the cone model "
+              "at the exact points (no grid) RMS %.4f\n", n, rmsd, maxd, rmss, maxs, rmsm);
+  // Measured RMS 0.0135, max 0.085 (cone, plane; the plain lookup gives the same here: within one cell of
   // the wall the floor faces its interior points, beyond it the lighter sample is the plain one). Most of
-  // it is the cone model's: a systematic darkening of 0.01 to 0.03 between 0.1 and 1 m from the wall. The
-  // quadrature's own error (256 x 256 midpoint) is below 1e-3, the floor's own map is exactly 1.
+  // it is the cone model's: a systematic darkening of 0.01 to 0.04 between 0.1 and 1 m from the wall. The
+  // cone model evaluated at the texels themselves with exact A and d, without any grid, has RMS 0.0126
+  // (every fourth texel): above the 0.008, which no lookup can reach with this model. The grid
+  // adds about sqrt(0.0135^2 - 0.0126^2) = 0.005. The quadrature's own error (256 x 256 midpoint) is
+  // below 1e-3, the floor's own map is exactly 1.
   EXPECT_LE(rmsd, 0.016);
   EXPECT_LE(maxd, 0.1);
   EXPECT_GT(rmss, 2 * rmsd);
+  EXPECT_NEAR(rmsm, 0.0126, 0.001);  // the model's own error (a property of T_clip's cone, not of the grid)
+  EXPECT_LE(rmsd, rmsm + 0.002);
 }
 
 TEST(Assembly, FarAwayLevelEqualsTheUnmovedOne) {
