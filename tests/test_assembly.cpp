@@ -72,26 +72,29 @@ glm::dmat4 scale(double x, double y, double z) { return glm::scale(glm::dmat4(1.
 
 // Cosine-weighted occlusion of the box [lo, hi] seen from p (normal +y) within distance D, by midpoint
 // quadrature over the cosine-weighted hemisphere (r = sqrt(u), phi = 2 pi v): independent of Embree.
+// Whether the ray from p along dir meets the box [lo, hi] within distance D (slabs).
+bool rayMeetsBox(glm::dvec3 p, glm::dvec3 dir, glm::dvec3 lo, glm::dvec3 hi, double D) {
+  double t0 = 0, t1 = D;
+  for (int k = 0; k < 3; ++k) {
+    if (std::fabs(dir[k]) < 1e-15) {
+      if (p[k] < lo[k] || p[k] > hi[k]) return false;
+      continue;
+    }
+    double ta = (lo[k] - p[k]) / dir[k], tb = (hi[k] - p[k]) / dir[k];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta), t1 = std::min(t1, tb);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
 double boxOcclusion(glm::dvec3 p, glm::dvec3 lo, glm::dvec3 hi, double D, int n = 256) {
   int hits = 0;
   for (int a = 0; a < n; ++a)
     for (int b = 0; b < n; ++b) {
       double u = (a + 0.5) / n, v = (b + 0.5) / n;
       double r = std::sqrt(u), phi = 2 * M_PI * v;
-      glm::dvec3 dir(r * std::cos(phi), std::sqrt(1 - u), r * std::sin(phi));
-      double t0 = 0, t1 = D;
-      bool hit = true;
-      for (int k = 0; k < 3 && hit; ++k) {
-        if (std::fabs(dir[k]) < 1e-15) {
-          hit = p[k] >= lo[k] && p[k] <= hi[k];
-          continue;
-        }
-        double ta = (lo[k] - p[k]) / dir[k], tb = (hi[k] - p[k]) / dir[k];
-        if (ta > tb) std::swap(ta, tb);
-        t0 = std::max(t0, ta), t1 = std::min(t1, tb);
-        hit = t0 <= t1;
-      }
-      hits += hit;
+      hits += rayMeetsBox(p, glm::dvec3(r * std::cos(phi), std::sqrt(1 - u), r * std::sin(phi)), lo, hi, D);
     }
   return double(hits) / (double(n) * n);
 }
@@ -105,19 +108,7 @@ double coneModelV(glm::dvec3 p, glm::dvec3 lo, glm::dvec3 hi, double D, int n = 
   for (int i = 0; i < n; ++i) {
     const double z = 1 - 2 * (i + 0.5) / n, r = std::sqrt(1 - z * z), phi = M_PI * (1 + std::sqrt(5.0)) * (i + 0.5);
     const glm::dvec3 dir(r * std::cos(phi), z, r * std::sin(phi));
-    double t0 = 0, t1 = D;
-    bool hit = true;
-    for (int k = 0; k < 3 && hit; ++k) {
-      if (std::fabs(dir[k]) < 1e-15) {
-        hit = p[k] >= lo[k] && p[k] <= hi[k];
-        continue;
-      }
-      double ta = (lo[k] - p[k]) / dir[k], tb = (hi[k] - p[k]) / dir[k];
-      if (ta > tb) std::swap(ta, tb);
-      t0 = std::max(t0, ta), t1 = std::min(t1, tb);
-      hit = t0 <= t1;
-    }
-    if (hit) ++hits, sum += dir;
+    if (rayMeetsBox(p, dir, lo, hi, D)) ++hits, sum += dir;
   }
   const double A = double(hits) / n, len = glm::length(sum);
   return 1.0 - tclip(len > 0 ? sum.y / len : 0.0, A);

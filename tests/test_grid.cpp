@@ -18,6 +18,25 @@ namespace fs = std::filesystem;
 using namespace aobake;
 using namespace aobake::test;
 
+namespace {
+// The grid of a mesh (single-sided faces) with these settings.
+GridBakeResult bakeMeshGrid(const BlockMesh& m, int points, int samples, float distance) {
+  BlockScene scene(m, false);
+  GridBakeOptions o;
+  o.points = points;
+  o.samples = samples;
+  o.distance = distance;
+  return bakeGrid(scene, o);
+}
+
+// The index j of the grid plane y = v, or -1 when none lies within 1e-6 of it.
+int gridPlaneY(const AoGrid& g, double v) {
+  for (int j = 0; j < g.res.y; ++j)
+    if (std::fabs(g.position(0, j, 0).y - v) < 1e-6) return j;
+  return -1;
+}
+}  // namespace
+
 TEST(GridResolution, LongestAxisGetsThePointsOthersInProportion) {
   EXPECT_EQ(gridResolution({4, 2, 1}, 33), glm::ivec3(33, 17, 9));
   EXPECT_EQ(gridResolution({10, 0.01f, 10}, 32), glm::ivec3(32, 2, 32));  // at least 2
@@ -71,12 +90,10 @@ TEST(GridBake, SphereMatchesTheSolidAngleOfItsCap) {
 TEST(GridBake, SlabWithFiniteDistanceIsZeroBeyondD) {
   BlockMesh m;
   addBox(m, {-2, 0, -2}, {2, 0.2f, 2}, false);
-  BlockScene scene(m, false);
   GridBakeOptions o;
-  o.points = 24;
   o.samples = 256;
   o.distance = 0.75f;
-  GridBakeResult r = bakeGrid(scene, o);
+  GridBakeResult r = bakeMeshGrid(m, 24, o.samples, o.distance);
   const AoGrid& g = r.grid;
   EXPECT_EQ(g.Am, 0.0f);
   EXPECT_FLOAT_EQ(g.bounds.lo.y, -0.75f);
@@ -395,19 +412,9 @@ TEST(AoGridSample, OnePointThickAxis) {
 TEST(GridBake, PointsOnAFaceHoldTheOpenSide) {
   BlockMesh m;
   addBox(m, {-2, -0.2f, -2}, {2, 0, 2}, false);
-  BlockScene scene(m, false);
-  GridBakeOptions o;
-  o.points = 32;
-  o.samples = 1024;
-  o.distance = 1.0f;
-  GridBakeResult r = bakeGrid(scene, o);
+  GridBakeResult r = bakeMeshGrid(m, 32, 1024, 1.0f);
   const AoGrid& g = r.grid;
-  int top = -1, bottom = -1;
-  for (int j = 0; j < g.res.y; ++j) {
-    const double y = g.position(0, j, 0).y;
-    if (std::fabs(y) < 1e-6) top = j;
-    if (std::fabs(y + 0.2) < 1e-6) bottom = j;
-  }
+  const int top = gridPlaneY(g, 0.0), bottom = gridPlaneY(g, -0.2);
   ASSERT_GE(top, 0) << "the top face is not on a grid plane";
   ASSERT_GE(bottom, 0) << "the bottom face is not on a grid plane";
   size_t checked = 0, flagged = 0;
@@ -450,16 +457,9 @@ TEST(GridBake, PointsOnAFaceHoldTheOpenSide) {
 TEST(GridBake, PointsOnASheetTakeBothSides) {
   BlockMesh m;
   addQuad(m, {-2, 0, -2}, {0, 0, 4}, {4, 0, 0}, {0, 0, 1, 1});
-  BlockScene scene(m, false);
-  GridBakeOptions o;
-  o.points = 32;
-  o.samples = 1024;
-  o.distance = 1.0f;
-  GridBakeResult r = bakeGrid(scene, o);
+  GridBakeResult r = bakeMeshGrid(m, 32, 1024, 1.0f);
   const AoGrid& g = r.grid;
-  int plane = -1;
-  for (int j = 0; j < g.res.y; ++j)
-    if (std::fabs(g.position(0, j, 0).y) < 1e-6) plane = j;
+  const int plane = gridPlaneY(g, 0.0);
   ASSERT_GE(plane, 0) << "the quad is not on a grid plane";
   EXPECT_EQ(r.surfacePoints, 0u);
   size_t checked = 0;
