@@ -92,7 +92,7 @@ class Reader {
                       std::vector<double>& nrm);
   glm::dmat4 globalTransform(int node) const;
   glm::dmat3 uvTransform(const tinygltf::Primitive& p, int mesh, int prim) const;
-  void checkRequiredExtensions() const;
+  void checkRequiredExtensions(std::string_view json) const;
 
   const std::vector<uint8_t>& bytes_;
   std::string name_;
@@ -758,10 +758,7 @@ void Reader::addPrimitive(int node, int mesh, int prim, const glm::dmat4& nodeWo
 // Compression extensions are refused before tinygltf parses the file: their accessors have no
 // bufferView, which tinygltf would report as a less helpful "invalid bufferView". The same parse limits
 // the JSON's nesting, which tinygltf walks recursively.
-void Reader::checkRequiredExtensions() const {
-  const std::string_view text = isGlb(bytes_.data(), bytes_.size())
-                                    ? splitGlb(bytes_.data(), bytes_.size(), name_).json
-                                    : std::string_view(reinterpret_cast<const char*>(bytes_.data()), bytes_.size());
+void Reader::checkRequiredExtensions(std::string_view text) const {
   nlohmann::json j;
   try {
     auto depthGuard = [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
@@ -791,10 +788,11 @@ void Reader::run() {
   ctx.files = &out_.files;
   if (bytes_.empty()) fail(name_ + ": the file is empty");
   const bool glb = isGlb(bytes_.data(), bytes_.size());
-  if (glb) {
-    // Checked before tinygltf sees it (glb_container.h: tinygltf reads past a BIN chunk that overruns).
-    splitGlb(bytes_.data(), bytes_.size(), name_);
-  } else {
+  // The JSON text: a GLB's container is checked before tinygltf sees it (glb_container.h: tinygltf reads
+  // past a BIN chunk that overruns).
+  const std::string_view text = glb ? splitGlb(bytes_.data(), bytes_.size(), name_).json
+                                    : std::string_view(reinterpret_cast<const char*>(bytes_.data()), bytes_.size());
+  if (!glb) {
     // A glTF JSON is an object; anything else (a GLB with a broken magic, an image) gets a clearer
     // message than the JSON parser's "invalid literal".
     size_t i = bytes_.size() >= 3 && std::memcmp(bytes_.data(), "\xEF\xBB\xBF", 3) == 0 ? 3 : 0;
@@ -802,7 +800,7 @@ void Reader::run() {
     if (i == bytes_.size() || bytes_[i] != '{')
       fail(name_ + ": neither a GLB file (it does not begin with \"glTF\") nor glTF JSON (it does not begin with '{')");
   }
-  checkRequiredExtensions();
+  checkRequiredExtensions(text);
   tinygltf::TinyGLTF loader;
   loader.SetFsCallbacks(tinygltfFsCallbacks(ctx));
   loader.SetImageLoader(&tinygltfNoImage, nullptr);

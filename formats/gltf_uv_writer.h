@@ -6,7 +6,9 @@
 // Per primitive the caller gives the new UV of every triangle corner, for the triangles the glTF reader
 // produced (formats/gltf_reader.h: strips and fans expanded, zero-area triangles skipped, the winding of
 // mirrored instances flipped back), each with the index the reader recorded for it among the primitive's
-// triangles (BlockMesh::triInPrimitive); a triangle whose vertices are not that triangle's is an error.
+// triangles (BlockMesh::triInPrimitive). Where the primitive's vertices are split (below), each triangle
+// is placed by that index, and one whose vertices are not that triangle's is an error; otherwise only
+// the vertex indices are used.
 //   - When every vertex of the primitive gets one UV, only TEXCOORD_N is added (an accessor of float VEC2
 //     with one element per vertex; vertices no kept triangle uses get (0, 0)).
 //   - When a vertex needs several UVs (it lies on a chart seam), the primitive's vertices are split: the

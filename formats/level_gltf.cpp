@@ -214,7 +214,6 @@ constexpr int kArrayBuffer = 34962, kElementArrayBuffer = 34963;
 struct PendingImage {
   int image = -1;       // index into Level::images
   fs::path file;        // absolute, normalized
-  std::string mime;     // known type (AO maps); empty for a block's image, whose type is found from its bytes
   std::string where;    // for warnings: "FILE: image I"
 };
 
@@ -294,7 +293,7 @@ void Level::resolveImages(const fs::path& target) {
     const bool exists = fs::is_regular_file(pi.file, ec);
     if (embed && exists) {
       std::vector<uint8_t> bytes = readFileBytes(pi.file);
-      std::string mime = !pi.mime.empty() ? pi.mime : out.value("mimeType", "");
+      std::string mime = out.value("mimeType", "");  // an AO map's is known; else found from the bytes
       if (mime.empty() && !imageKind(bytes.data(), bytes.size()).empty()) mime = "image/" + imageKind(bytes.data(), bytes.size());
       if (!mime.empty()) {
         out["bufferView"] = embedBytes(bytes);
@@ -517,7 +516,7 @@ int BlockImporter::image(int i) {
       std::error_code ec;
       if (!fs::is_regular_file(p, ec))
         level_.warnings.push_back(name_ + ": " + where + " " + pathString(p) + " does not exist; the level refers to it anyway");
-      level_.pending.push_back({int(level_.images.size()), p, "", name_ + ": " + where});
+      level_.pending.push_back({int(level_.images.size()), p, name_ + ": " + where});
       level_.fileImages[p] = int(level_.images.size());
     }
   } else {
@@ -823,7 +822,7 @@ std::vector<LevelGltfReport> writeLevelGltfs(const std::vector<fs::path>& target
                                 {"wrapS", kClampToEdge}, {"wrapT", kClampToEdge}});
       aoSampler = int(level.samplers.size()) - 1;
     }
-    level.pending.push_back({int(level.images.size()), abs, "image/" + mapKinds.at(abs), ""});
+    level.pending.push_back({int(level.images.size()), abs, ""});
     level.images.push_back({{"mimeType", "image/" + mapKinds.at(abs)}, {"name", pathString(abs.filename())}});
     level.textures.push_back({{"sampler", aoSampler}, {"source", int(level.images.size()) - 1}});
     return mapTextures[abs] = int(level.textures.size()) - 1;

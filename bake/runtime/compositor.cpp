@@ -33,10 +33,10 @@ const char* gridLookupName(GridLookup l) { return l == GridLookup::Plain ? "plai
 
 namespace {
 
-// One neighbour as seen from a receiver: the relative transform (receiver block space -> neighbour
-// block space) and the matrices that carry normals and directions to world space.
 constexpr int kTile = 8;  // texels per side of the tiles whose neighbours are found together
 
+// One neighbour as seen from a receiver: the relative transform (receiver block space -> neighbour
+// block space) and the matrices that carry normals and directions to world space.
 struct Neighbour {
   uint32_t instance;
   const AoGrid* grid;
