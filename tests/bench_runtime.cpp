@@ -4,8 +4,13 @@
 // and the texel-neighbour evaluations per second; then moves one crate by 1 cm and prints how many
 // maps the change marks and the seconds to recomposite them against compositing everything, and the
 // seconds of a call for one small instance (the fixed cost of a call).
-//   bench_runtime [--json]   (--json: the same figures as one JSON object, for scripts/benchmarks.py)
+//   bench_runtime [--json] [--repeat N] [--serial]
+//     --json: the same figures as one JSON object, for scripts/benchmarks.py;
+//     --repeat N: each model's figure is the fastest of N whole-level composites (default 3);
+//     --serial: composite on one thread (a serial ParallelFor hook), to see what the threads add.
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -27,7 +32,17 @@ double seconds(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const bool json = argc > 1 && std::strcmp(argv[1], "--json") == 0;
+  bool json = false, serial = false;
+  int repeat = 3;
+  for (int a = 1; a < argc; ++a) {
+    if (std::strcmp(argv[a], "--json") == 0) json = true;
+    else if (std::strcmp(argv[a], "--serial") == 0) serial = true;
+    else if (std::strcmp(argv[a], "--repeat") == 0 && a + 1 < argc) repeat = std::max(1, std::atoi(argv[++a]));
+    else {
+      std::fprintf(stderr, "usage: bench_runtime [--json] [--repeat N] [--serial]\n");
+      return 2;
+    }
+  }
   nlohmann::json J;
   auto say = [&](const char* fmt, auto... a) {
     if (!json) std::printf(fmt, a...);
@@ -37,6 +52,7 @@ int main(int argc, char** argv) {
   o.resolution = 128, o.samples = 64, o.distance = 1.0f, o.gridPoints = 32;
   const Layout layout = readLayout(src / "samples" / "layouts" / "dungeon.json");
   Runtime rt;
+  if (serial) rt.options.parallel = [](size_t n, size_t, const RangeBody& body) { body(0, n); };
   std::vector<int> blockOf;
   for (const std::string& b : layout.blockNames) {
     bakeBlockFile(src / "samples" / "kit" / (b + ".glb"), d, o);
@@ -52,9 +68,13 @@ int main(int argc, char** argv) {
   for (OcclusionModel m : {OcclusionModel::Cone, OcclusionModel::Simple}) {
     rt.options.model = m;
     uint64_t evals = 0;
-    auto t0 = std::chrono::steady_clock::now();
-    rt.composite(ids, [&](const Runtime::Result& r) { evals += r.evaluations; });
-    const double s = seconds(t0);
+    double s = 0;
+    for (int r = 0; r < repeat; ++r) {
+      evals = 0;
+      auto t0 = std::chrono::steady_clock::now();
+      rt.composite(ids, [&](const Runtime::Result& res) { evals += res.evaluations; });
+      s = r == 0 ? seconds(t0) : std::min(s, seconds(t0));
+    }
     if (m == OcclusionModel::Cone) allSeconds = s;
     say("%8s %8s %12.3f %14.4g %14.4g\n", occlusionModelName(m), "plane", s, double(evals), double(evals) / s);
     J["models"].push_back({{"model", occlusionModelName(m)}, {"lookup", "plane"}, {"seconds", s},

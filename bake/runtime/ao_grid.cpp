@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace aobake {
 
@@ -73,69 +74,132 @@ size_t cornerIndex(const AoGrid& g, const Cell& c, int k, double& w, int ii[3]) 
 // (trilinear weights at x) and the plane sample's (weights at y, only the corners on or in front of the
 // receiver's tangent plane through p with normal n). x and y must lie in one cell (false otherwise: the
 // caller makes one pass for each). Corners inside a third instance (owner, see samplePlane) are skipped.
-struct CornerSums {
-  double allA = 0.0, allW = 0.0, planeW = 0.0, frontA = 0.0, frontW = 0.0;
-  glm::dvec3 allD{0.0}, frontD{0.0};
-  bool facing = false;  // an interior corner (filled, no direction) with weight in front of the plane
+struct CornerSums {  // every field is set by cornerSumsFor (no initializers: two are made per lookup)
+  double allA, allW, planeW, frontA, frontW;
+  glm::dvec3 allD, frontD;
+  bool facing;  // an interior corner (filled, no direction) with weight in front of the plane
 };
 
-bool cornerSums(const AoGrid& g, const glm::dvec3& x, const glm::dvec3& y, const glm::dvec3& p, const glm::dvec3& n,
-                const uint8_t* owner, uint8_t self, CornerSums& s) {
+// Four float lanes for the corner sums: GCC's and Clang's vector extensions (SSE on x86-64, NEON on
+// ARM); elsewhere a plain struct with the same lane-by-lane operations, so every compiler computes the
+// same values.
+#if defined(__GNUC__) || defined(__clang__)
+typedef float F4 __attribute__((vector_size(16)));
+#else
+struct F4 {
+  float l[4];
+  float operator[](int i) const { return l[i]; }
+  F4 operator+(const F4& o) const { return {{l[0] + o.l[0], l[1] + o.l[1], l[2] + o.l[2], l[3] + o.l[3]}}; }
+  F4 operator*(float s) const { return {{l[0] * s, l[1] * s, l[2] * s, l[3] * s}}; }
+};
+#endif
+
+inline F4 load4(const float* p) {
+  F4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+// Instantiated per case, so the common one (no offset) carries no dead work: kSame (x = y), kOwner
+// (owner given).
+template <bool kSame, bool kOwner>
+bool cornerSumsFor(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& y, const glm::dvec3& p,
+                   const glm::dvec3& n, const uint8_t* owner, uint8_t self, CornerSums& s) {
   // Per axis: the two corners' weights, grid index offsets and offsets from p along n (a one-point axis
   // has one corner, which sits at p). Without an offset (x = y) the plane sample's weights are the plain's.
-  const bool same = x == y;
   double wx[3][2], wy[3][2], da[3][2];
   size_t off[3][2];
-  double hmin = 0.0;
-  const size_t stride[3] = {1, size_t(g.res.x), size_t(g.res.x) * size_t(g.res.y)};
   for (int a = 0; a < 3; ++a) {
-    const double lo = double(g.bounds.lo[a]), ext = double(g.bounds.hi[a]) - lo;
-    if (g.res[a] > 1 && ext > 0) {
-      const double h = ext / double(g.res[a] - 1), last = double(g.res[a] - 1);
-      const double ux = std::clamp((x[a] - lo) / ext * last, 0.0, last);
-      const double uy = same ? ux : std::clamp((y[a] - lo) / ext * last, 0.0, last);
-      const int f = std::min(int(std::floor(uy)), g.res[a] - 2);
-      if (!same && std::min(int(std::floor(ux)), g.res[a] - 2) != f) return false;
+    if (F.multi[a]) {
+      // u >= 0 after the clamp, so the conversion to int is the floor.
+      const double ux = std::clamp((x[a] - F.lo[a]) * F.scale[a], 0.0, F.last[a]);
+      const double uy = kSame ? ux : std::clamp((y[a] - F.lo[a]) * F.scale[a], 0.0, F.last[a]);
+      const int f = std::min(int(uy), F.lastCell[a]);
+      if (!kSame && std::min(int(ux), F.lastCell[a]) != f) return false;
       wx[a][0] = 1.0 - (ux - f), wx[a][1] = ux - f;
       wy[a][0] = 1.0 - (uy - f), wy[a][1] = uy - f;
-      off[a][0] = size_t(f) * stride[a], off[a][1] = size_t(f + 1) * stride[a];
-      da[a][0] = (lo + double(f) * h - p[a]) * n[a], da[a][1] = (lo + double(f + 1) * h - p[a]) * n[a];
-      hmin = hmin == 0.0 ? h : std::min(hmin, h);
+      off[a][0] = size_t(f) * F.stride[a], off[a][1] = off[a][0] + F.stride[a];
+      da[a][0] = (F.lo[a] + double(f) * F.h[a] - p[a]) * n[a], da[a][1] = (F.lo[a] + double(f + 1) * F.h[a] - p[a]) * n[a];
     } else {
       wx[a][0] = wy[a][0] = 1.0, wx[a][1] = wy[a][1] = 0.0;
       off[a][0] = off[a][1] = 0;
       da[a][0] = da[a][1] = 0.0;
     }
   }
-  const double tolerance = -1e-6 * hmin;
-  const float* A = g.A.data();
-  const glm::vec3* D = g.hasDirection ? g.d.data() : nullptr;
-  bool facing = false;
-  // No branches on the data: a corner left out (inside a third instance; behind the receiver's tangent
-  // plane, for the plane sample) has its terms multiplied by 0, which adds +0.0 to the sums.
+  // Corner k = b0 + 2 b1 + 4 b2 (bit a = +1 along axis a), in that order. Its test against the
+  // receiver's tangent plane runs in double (exact to the tolerance), its weights and sums in float: the
+  // lanes of one vector hold A and d (or A d and the interior flag) of a packed point, so a corner is
+  // two multiply-adds; the order is fixed, so the result is the same for any thread count. A corner
+  // left out (inside a third instance; behind the plane, for the plane sample) has weight 0.
+  const float* P = F.packed.data();
+  F4 all{}, front{};
+  float allW = 0.0f, planeW = 0.0f, frontW = 0.0f, frontA = 0.0f;
+#if defined(__clang__)
+#pragma clang loop unroll(full)
+#elif defined(__GNUC__)
+#pragma GCC unroll 8
+#endif
   for (int k = 0; k < 8; ++k) {
-    const int b0 = k & 1, b1 = (k >> 1) & 1, b2 = (k >> 2) & 1;
+    const int b0 = k & 1, b1 = (k >> 1) & 1, b2 = k >> 2;
     const size_t idx = off[0][b0] + off[1][b1] + off[2][b2];
-    const bool kept = !owner || owner[idx] == 0 || owner[idx] == self;  // else inside a third instance
-    const double w = kept ? wx[0][b0] * wx[1][b1] * wx[2][b2] : 0.0;
-    const double v = same ? w : kept ? wy[0][b0] * wy[1][b1] * wy[2][b2] : 0.0;
-    const double a = double(A[idx]);
-    const glm::dvec3 dk = D ? glm::dvec3(D[idx]) : glm::dvec3(0.0);
-    s.allA += w * a, s.allW += w, s.allD += w * dk;
-    s.planeW += v;
-    const double vf = da[0][b0] + da[1][b1] + da[2][b2] >= tolerance ? v : 0.0;
-    // An interior point (filled, no direction) in front: the receiver faces the neighbour's solid
-    // nearer than a grid cell, where only the plain lookup keeps the occlusion of the side it faces.
-    facing |= vf > 0.0 && D && a > 0.0 && dk == glm::dvec3(0.0);
-    s.frontW += vf;
-    s.frontA += vf * a;
-    s.frontD += (vf * a) * dk;
+    float w = float(wx[0][b0] * (wx[1][b1] * wx[2][b2])), v = kSame ? w : float(wy[0][b0] * (wy[1][b1] * wy[2][b2]));
+    if constexpr (kOwner) {
+      const uint8_t o = owner[idx];
+      if (o != 0 && o != self) w = v = 0.0f;  // inside a third instance
+      allW += w, planeW += v;
+    }
+    const float vf = (da[0][b0] + da[1][b1]) + da[2][b2] >= F.tolerance ? v : 0.0f;
+    const float* q = P + 8 * idx;
+    all = all + load4(q) * w;
+    front = front + load4(q + 4) * vf;
+    frontW += vf, frontA += vf * q[0];
   }
-  s.facing = facing;
+  s.allA = all[0], s.frontA = frontA, s.frontW = frontW;
+  // allW and planeW only matter with owners (without, the weights sum to 1 and are not divided by).
+  s.allW = allW, s.planeW = planeW;
+  s.allD = glm::dvec3(all[1], all[2], all[3]);
+  s.frontD = glm::dvec3(front[0], front[1], front[2]);
+  // An interior point (filled, no direction) in front: the receiver faces the neighbour's solid nearer
+  // than a grid cell, where only the plain lookup keeps the occlusion of the side it faces.
+  s.facing = front[3] > 0.0f;
   return true;
 }
 
+bool cornerSums(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& y, const glm::dvec3& p,
+                const glm::dvec3& n, const uint8_t* owner, uint8_t self, CornerSums& s) {
+  const bool same = x == y;
+  if (same) return owner ? cornerSumsFor<true, true>(F, x, y, p, n, owner, self, s)
+                         : cornerSumsFor<true, false>(F, x, y, p, n, owner, self, s);
+  return owner ? cornerSumsFor<false, true>(F, x, y, p, n, owner, self, s)
+               : cornerSumsFor<false, false>(F, x, y, p, n, owner, self, s);
+}
+
 }  // namespace
+
+GridFrame::GridFrame(const AoGrid& g) {
+  double hmin = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = double(g.bounds.lo[a]), hi[a] = double(g.bounds.hi[a]);
+    const double ext = hi[a] - lo[a];
+    stride[a] = a == 0 ? 1 : a == 1 ? size_t(g.res.x) : size_t(g.res.x) * size_t(g.res.y);
+    multi[a] = g.res[a] > 1 && ext > 0;
+    last[a] = multi[a] ? double(g.res[a] - 1) : 0.0;
+    lastCell[a] = multi[a] ? g.res[a] - 2 : 0;
+    scale[a] = multi[a] ? last[a] / ext : 0.0;
+    h[a] = multi[a] ? ext / last[a] : 0.0;
+    if (multi[a]) hmin = hmin == 0.0 ? h[a] : std::min(hmin, h[a]);
+  }
+  tolerance = -1e-6 * hmin;
+  packed.resize(8 * g.points());
+  for (size_t i = 0; i < g.points(); ++i) {
+    const float A = g.A[i];
+    const glm::vec3 d = g.hasDirection ? g.d[i] : glm::vec3(0.0f);
+    const bool interior = g.hasDirection && A > 0.0f && d == glm::vec3(0.0f);
+    float* q = &packed[8 * i];
+    q[0] = A, q[1] = d.x, q[2] = d.y, q[3] = d.z;
+    q[4] = A * d.x, q[5] = A * d.y, q[6] = A * d.z, q[7] = interior ? 1.0f : 0.0f;
+  }
+}
 
 double AoGrid::minSpacing() const {
   double h = 0.0;
@@ -170,29 +234,36 @@ bool AoGrid::sample(const glm::dvec3& p, float& outA, glm::vec3& outD) const {
 
 PlaneLookup AoGrid::samplePlane(const glm::dvec3& p, const glm::dvec3& n, double offset, GridSample& plane,
                                 GridSample& plain, const uint8_t* owner, uint8_t self) const {
+  return samplePlane(GridFrame(*this), p, n, offset, plane, plain, owner, self);
+}
+
+PlaneLookup AoGrid::samplePlane(const GridFrame& F, const glm::dvec3& p, const glm::dvec3& n, double offset,
+                                GridSample& plane, GridSample& plain, const uint8_t* owner, uint8_t self) const {
   plane = plain = GridSample{};
-  if (points() == 0 || !contains(p)) return PlaneLookup::Outside;
+  if (points() == 0) return PlaneLookup::Outside;
+  for (int a = 0; a < 3; ++a)
+    if (!(p[a] >= F.lo[a] && p[a] <= F.hi[a])) return PlaneLookup::Outside;
   glm::dvec3 q = p;
   if (offset != 0.0 && std::isfinite(offset))
-    for (int a = 0; a < 3; ++a) q[a] = std::clamp(p[a] + offset * n[a], double(bounds.lo[a]), double(bounds.hi[a]));
+    for (int a = 0; a < 3; ++a) q[a] = std::clamp(p[a] + offset * n[a], F.lo[a], F.hi[a]);
   // The plain sample at p and the plane sample at q: one pass when they share a cell (always without an
   // offset, and for most lookups with one below a cell), else one pass each.
   CornerSums at, other;
   const CornerSums* atQ = &at;
-  if (!cornerSums(*this, p, q, p, n, owner, self, at)) {
-    cornerSums(*this, p, p, p, n, owner, self, at);
-    cornerSums(*this, q, q, p, n, owner, self, other);
+  if (!cornerSums(F, p, q, p, n, owner, self, at)) {
+    cornerSums(F, p, p, p, n, owner, self, at);
+    cornerSums(F, q, q, p, n, owner, self, other);
     atQ = &other;
   }
-  if (owner && (!(at.allW > 0.0) || !(atQ->planeW > 0.0))) return samplePlane(p, n, offset, plane, plain);
+  if (owner && (!(at.allW > 0.0) || !(atQ->planeW > 0.0))) return samplePlane(F, p, n, offset, plane, plain);
   plain.A = float(owner ? at.allA / at.allW : at.allA);
   double len = glm::length(at.allD);
-  if (hasDirection && len > 1e-12) plain.d = glm::vec3(at.allD / len);
+  if (hasDirection && len > 1e-12) plain.d = glm::vec3(at.allD * (1.0 / len));
   if (atQ->facing) return PlaneLookup::Facing;
   if (!(atQ->frontW > 0.0)) return PlaneLookup::NoCornerInFront;
   plane.A = float(atQ->frontA / atQ->frontW);
   len = glm::length(atQ->frontD);
-  if (hasDirection && len > 1e-12) plane.d = glm::vec3(atQ->frontD / len);
+  if (hasDirection && len > 1e-12) plane.d = glm::vec3(atQ->frontD * (1.0 / len));
   return PlaneLookup::Plane;
 }
 

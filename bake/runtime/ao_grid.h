@@ -24,6 +24,26 @@ struct GridSample {
 
 enum class PlaneLookup { Outside, Plane, Facing, NoCornerInFront };
 
+struct AoGrid;
+
+// A grid prepared for many tangent-plane-aware lookups (the compositor makes one per block grid): its
+// per-axis constants (box in double, points per metre, spacing, strides) and its points packed for the
+// corner sums. It copies what it needs (8 floats per grid point): valid while the grid is unchanged.
+struct GridFrame {
+  explicit GridFrame(const AoGrid& g);
+  // Per grid point i, floats 8i..8i+7: (A, dx, dy, dz) and (A dx, A dy, A dz, 1 if i is an interior
+  // point (A > 0 with no direction, DESIGN.md 3.4) else 0); d = 0 for a grid without directions.
+  std::vector<float> packed;
+  double lo[3], hi[3];  // the box
+  double scale[3];      // (res - 1) / extent (0 on an axis with one point or no extent)
+  double h[3];          // spacing, metres
+  double last[3];       // res - 1 (0 as above)
+  int lastCell[3];      // res - 2, the highest cell's lower corner (0 as above)
+  size_t stride[3];     // index step along each axis
+  bool multi[3];        // the axis has more than one point and an extent
+  double tolerance;     // -1e-6 of the smallest spacing: how far behind the plane a corner still counts
+};
+
 struct AoGrid {
   glm::ivec3 res{0};            // points along x, y, z (>= 1 each)
   Box3 bounds;                  // block space, metres
@@ -71,6 +91,9 @@ struct AoGrid {
   //   neighbour is there.
   PlaneLookup samplePlane(const glm::dvec3& p, const glm::dvec3& n, double offset, GridSample& plane,
                           GridSample& plain, const uint8_t* owner = nullptr, uint8_t self = 0) const;
+  // The same with this grid's frame made beforehand (GridFrame(*this), for callers that look up often).
+  PlaneLookup samplePlane(const GridFrame& frame, const glm::dvec3& p, const glm::dvec3& n, double offset,
+                          GridSample& plane, GridSample& plain, const uint8_t* owner = nullptr, uint8_t self = 0) const;
   // The smallest spacing between grid points along an axis with more than one point (metres of block
   // space; 0 when every axis has one point).
   double minSpacing() const;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 
 
@@ -40,6 +41,7 @@ constexpr int kTile = 8;  // texels per side of the tiles whose neighbours are f
 struct Neighbour {
   uint32_t instance;
   const AoGrid* grid;
+  const GridFrame* frame;   // grid's lookup constants and packed points (one per block)
   glm::dmat4 toNeighbour;   // inverse(T_j) * T_i
   glm::dmat3 normalToNeighbour;  // inverse-transpose of its linear part: receiver normals into j's block space
   glm::dmat3 dirToWorld;    // linear(T_j)
@@ -49,6 +51,8 @@ struct Neighbour {
   double similarity;        // s > 0 when linear(T_j) is s times a rotation (or reflection): then n_w . d_w =
                             // (linear(T_j)^T n_w / s) . d for a unit d, one product per texel instead of one
                             // per sample; 0 otherwise (non-uniform scale or shear)
+  glm::dmat3 normalInJ;     // with s > 0: linear(T_j)^T / s * normalToWorld, so n_w in j's block space is
+                            // normalInJ * n / |normalToWorld * n| for the receiver's block-space normal n
 };
 
 // Whether a block-space box, placed by m, can overlap `bounds` (conservative: the box's centre and
@@ -228,6 +232,22 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
   const std::vector<GridOwners> owners = opt.lookup == GridLookup::Plane
                                              ? gridPointOwners(blocks, instances, gridBoxes, index, need, opt.parallel)
                                              : std::vector<GridOwners>(instances.size());
+  // Per block grid that the composited instances can read: its lookup frame (packed points), the
+  // caller's or made here once.
+  std::vector<const GridFrame*> frames(blocks.size(), nullptr);
+  std::vector<std::unique_ptr<GridFrame>> madeFrames(blocks.size());
+  if (opt.lookup == GridLookup::Plane) {
+    std::vector<char> read(blocks.size(), 0);
+    for (size_t j = 0; j < instances.size(); ++j)
+      if (need[j] && blocks[instances[j].block].grid) read[size_t(instances[j].block)] = 1;
+    parallelFor(opt.parallel, blocks.size(), 1, [&](size_t b, size_t e) {
+      for (size_t k = b; k < e; ++k) {
+        if (!read[k]) continue;
+        if (!blocks[k].frame) madeFrames[k] = std::make_unique<GridFrame>(*blocks[k].grid);
+        frames[k] = blocks[k].frame ? blocks[k].frame : madeFrames[k].get();
+      }
+    });
+  }
   size_t totalTiles = 0;  // progress counts tiles
   for (size_t i : order) totalTiles += tileBoxes[size_t(instances[i].block)].size();
   ProgressTracker tracker(progress, "assembly", totalTiles);
@@ -241,6 +261,7 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
     out.visibility.assign(B.visibility, B.visibility + N);
     if (opt.diagnostics) out.facing.assign(N, 0), out.occluders.assign(N, 0);
 
+    const glm::dmat3 normalToWorld = glm::inverseTranspose(glm::dmat3(inst.transform));
     std::vector<Neighbour> nbs;
     if (!texelBounds[inst.block].empty())
       for (uint32_t j : index.overlapping(transformBox(texelBounds[inst.block], inst.transform))) {
@@ -248,11 +269,12 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
         const CompositeInstance& other = instances[j];
         const AoGrid* g = blocks[other.block].grid;
         const glm::dmat4 rel = glm::inverse(other.transform) * inst.transform;
-        nbs.push_back({j, g, rel, glm::inverseTranspose(glm::dmat3(rel)), glm::dmat3(other.transform),
+        const double sim = similarityScale(glm::dmat3(other.transform));
+        nbs.push_back({j, g, frames[size_t(other.block)], rel, glm::inverseTranspose(glm::dmat3(rel)), glm::dmat3(other.transform),
                        opt.lookupOffset * g->minSpacing(), owners[j].slot.empty() ? nullptr : owners[j].slot.data(),
-                       owners[j].slotOf(uint32_t(i)), similarityScale(glm::dmat3(other.transform))});
+                       owners[j].slotOf(uint32_t(i)), sim,
+                       sim > 0 ? glm::transpose(glm::dmat3(other.transform)) / sim * normalToWorld : glm::dmat3(0.0)});
       }
-    const glm::dmat3 normalToWorld = glm::inverseTranspose(glm::dmat3(inst.transform));
     // Tiles of kTile x kTile texels: each is looked up in the neighbours whose grid box its texels can
     // reach (most texel-neighbour pairs of a level lie outside the neighbour's box). The tiles with
     // work run in parallel; every texel's product still runs over its neighbours in index order.
@@ -276,17 +298,19 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
           for (int x = tx * kTile; x < std::min(B.width, (tx + 1) * kTile); ++x) {
             const size_t t = size_t(y) * B.width + x;
             if (!B.surface[t]) continue;
-            const glm::dvec3 p(B.position[t]);
-            glm::dvec3 nw = normalToWorld * glm::dvec3(B.normal[t]);
-            double nl = glm::length(nw);
-            nw = nl > 0 ? nw / nl : glm::dvec3(0.0);
+            const glm::dvec3 p(B.position[t]), n(B.normal[t]);
+            glm::dvec3 nw = normalToWorld * n;
+            const double nl = glm::length(nw), inl = nl > 0 ? 1.0 / nl : 0.0;
+            nw *= inl;
             double v = B.visibility[t];
             for (const uint32_t k : active) {
               const Neighbour& nb = nbs[k];
-              const glm::dvec3 q = glm::dvec3(nb.toNeighbour * glm::dvec4(p, 1.0));
+              // toNeighbour * (p, 1) without its last row, summed as glm sums a matrix-vector product.
+              const glm::dmat4& m = nb.toNeighbour;
+              const glm::dvec3 q = (glm::dvec3(m[0]) * p.x + glm::dvec3(m[1]) * p.y) + (glm::dvec3(m[2]) * p.z + glm::dvec3(m[3]));
               // AO_j of a grid sample: T_clip(n_w . d_w, A) (cone), or A (simple, or a grid without d).
               const bool cone = opt.model == OcclusionModel::Cone && nb.grid->hasDirection;
-              const glm::dvec3 nInJ = nb.similarity > 0 ? glm::transpose(nb.dirToWorld) * nw / nb.similarity : glm::dvec3(0.0);
+              const glm::dvec3 nInJ = nb.similarity > 0 ? (nb.normalInJ * n) * inl : glm::dvec3(0.0);
               auto cosine = [&](const GridSample& g) {
                 if (nb.similarity > 0) return glm::dot(nInJ, glm::dvec3(g.d));
                 const glm::dvec3 dw = nb.dirToWorld * glm::dvec3(g.d);
@@ -307,12 +331,12 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
                 // The receiver's normal in j's block space: with a similarity, n_w rotated back (unit).
                 glm::dvec3 nj = nInJ;
                 if (!(nb.similarity > 0)) {
-                  nj = nb.normalToNeighbour * glm::dvec3(B.normal[t]);
+                  nj = nb.normalToNeighbour * n;
                   const double njl = glm::length(nj);
                   nj = njl > 0 ? nj / njl : glm::dvec3(0.0);
                 }
                 GridSample plane;
-                const PlaneLookup how = nb.grid->samplePlane(q, nj, nb.offset, plane, plain, nb.owner, nb.self);
+                const PlaneLookup how = nb.grid->samplePlane(*nb.frame, q, nj, nb.offset, plane, plain, nb.owner, nb.self);
                 if (how == PlaneLookup::Outside) continue;
                 const double cPlain = cone ? cosine(plain) : 0.0;
                 if (how == PlaneLookup::Plane) {
@@ -324,7 +348,12 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
                   const double cPlane = cone ? cosine(plane) : 0.0;
                   if (plane.A >= plain.A && cPlane >= cPlain) ao = occlusion(plain.A, cPlain);
                   else if (plane.A <= plain.A && cPlane <= cPlain) ao = occlusion(plane.A, cPlane);
-                  else ao = std::min(occlusion(plain.A, cPlain), occlusion(plane.A, cPlane));
+                  else {
+                    // Both are needed unless one is 0: a cone wholly below the horizon (|c| >= sin alpha
+                    // with c < 0) costs no arc tangent, so it goes first.
+                    const double first = occlusion(plane.A, cPlane);
+                    ao = first > 0.0 ? std::min(first, occlusion(plain.A, cPlain)) : first;
+                  }
                 } else {
                   ao = occlusion(plain.A, cPlain);
                   if (how == PlaneLookup::Facing) {

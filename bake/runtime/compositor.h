@@ -41,6 +41,8 @@ struct CompositeBlock {
   const uint8_t* surface = nullptr;       // 1 where the texel holds surface data (covered or gutter)
   const uint8_t* covered = nullptr;       // 1 where covered (for minV)
   const AoGrid* grid = nullptr;           // may be null: the block casts nothing on its neighbours
+  const GridFrame* frame = nullptr;       // optional: GridFrame(*grid), kept by a caller that composites
+                                          // often (else the plane lookup makes one per call)
 };
 
 struct CompositeInstance {

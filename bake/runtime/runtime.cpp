@@ -25,6 +25,7 @@ int Runtime::addBlock(BakedBlock&& b) {
       if (g.res[a] > 1) maxCell_ = std::max(maxCell_, (double(g.bounds.hi[a]) - double(g.bounds.lo[a])) / double(g.res[a] - 1));
   }
   blocks_.push_back(std::move(b));
+  frames_.push_back(blocks_.back().hasGrid ? std::make_unique<GridFrame>(blocks_.back().grid) : nullptr);
   texelBounds_.push_back(tb);
   return int(blocks_.size() - 1);
 }
@@ -213,7 +214,7 @@ void Runtime::composite(const std::vector<int>& which, const std::function<void(
   for (size_t b = 0; b < blocks_.size(); ++b) {
     const BakedBlock& B = blocks_[b];
     cblocks[b] = {B.width, B.height, B.visibility.data(), B.position.data(), B.normal.data(), B.surface.data(),
-                  B.covered.data(), B.hasGrid ? &B.grid : nullptr};
+                  B.covered.data(), B.hasGrid ? &B.grid : nullptr, frames_[b].get()};
   }
   // The live instances, densely and in id order (so each product runs over its neighbours in the order
   // a layout of the same instances gives: the maps equal `aobake assemble`'s).

@@ -18,6 +18,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -107,6 +108,7 @@ class Runtime {
   void markAround(const Instance& changed);
   void checkInstance(int instance) const;
   std::vector<BakedBlock> blocks_;
+  std::vector<std::unique_ptr<GridFrame>> frames_;  // per block with a grid: its lookup frame, made at load
   std::vector<Box3> texelBounds_;  // per block: its surface texels' positions
   std::vector<Instance> instances_;
   double maxCell_ = 0.0;           // the largest grid point spacing of any block's grid

@@ -19,10 +19,12 @@ constexpr double kPi = std::numbers::pi;
 // Taylor series -u^3/3 + u^5/5 - ..., nine terms, so the first term left out is below 1e-17 relative.
 double atanMinusIdentitySmall(double u)
 {
+    static constexpr double kInverse[10] = {0.0, 1.0 / 3, 1.0 / 5, 1.0 / 7, 1.0 / 9, 1.0 / 11,
+                                            1.0 / 13, 1.0 / 15, 1.0 / 17, 1.0 / 19};
     const double u2 = u * u;
     double sum = 0.0;
-    for (int k = 19; k >= 3; k -= 2) {
-        sum = 1.0 / k - u2 * sum;  // Horner in u^2 of 1/3 - u^2/5 + u^4/7 - ...
+    for (int k = 9; k >= 1; --k) {
+        sum = kInverse[k] - u2 * sum;  // Horner in u^2 of 1/3 - u^2/5 + u^4/7 - ...
     }
     return -u * u2 * sum;
 }
