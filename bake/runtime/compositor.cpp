@@ -36,6 +36,14 @@ namespace {
 
 constexpr int kTile = 8;  // texels per side of the tiles whose neighbours are found together
 
+// A surface texel of a tile, as the lookups read it: index, block-space position and normal, the world
+// normal (unit) and 1 / |normalToWorld n|, and the visibility its neighbours multiply so far.
+struct TileTexel {
+  size_t t;
+  glm::dvec3 p, n, nw;
+  double inl, v;
+};
+
 // One neighbour as seen from a receiver: the relative transform (receiver block space -> neighbour
 // block space) and the matrices that carry normals and directions to world space.
 struct Neighbour {
@@ -287,6 +295,7 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
     std::vector<uint8_t> reachedBy(work.size() * nbs.size(), 0);
     parallelFor(opt.parallel, work.size(), 1, [&](size_t workBegin, size_t workEnd) {
       std::vector<uint32_t> active;  // the tile's neighbours (indices into nbs)
+      std::vector<TileTexel> texels;  // the tile's surface texels
       for (size_t w = workBegin; w != workEnd; ++w) {
         const int tx = int(work[w] % uint32_t(tilesX)), ty = int(work[w] / uint32_t(tilesX));
         active.clear();
@@ -294,85 +303,93 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
           if (mayReach(tiles[work[w]], nbs[k].toNeighbour, nbs[k].grid->bounds)) active.push_back(uint32_t(k));
         if (active.empty()) continue;
         uint64_t evals = 0, fallbacks = 0, facing = 0;
+        // The tile's surface texels, then the neighbours one at a time over all of them: each texel's
+        // product still runs over its neighbours in index order, with one neighbour's constants at hand.
+        texels.clear();
         for (int y = ty * kTile; y < std::min(B.height, (ty + 1) * kTile); ++y)
           for (int x = tx * kTile; x < std::min(B.width, (tx + 1) * kTile); ++x) {
             const size_t t = size_t(y) * B.width + x;
             if (!B.surface[t]) continue;
-            const glm::dvec3 p(B.position[t]), n(B.normal[t]);
-            glm::dvec3 nw = normalToWorld * n;
-            const double nl = glm::length(nw), inl = nl > 0 ? 1.0 / nl : 0.0;
-            nw *= inl;
-            double v = B.visibility[t];
-            for (const uint32_t k : active) {
-              const Neighbour& nb = nbs[k];
-              // toNeighbour * (p, 1) without its last row, summed as glm sums a matrix-vector product.
-              const glm::dmat4& m = nb.toNeighbour;
-              const glm::dvec3 q = (glm::dvec3(m[0]) * p.x + glm::dvec3(m[1]) * p.y) + (glm::dvec3(m[2]) * p.z + glm::dvec3(m[3]));
-              // AO_j of a grid sample: T_clip(n_w . d_w, A) (cone), or A (simple, or a grid without d).
-              const bool cone = opt.model == OcclusionModel::Cone && nb.grid->hasDirection;
-              const glm::dvec3 nInJ = nb.similarity > 0 ? (nb.normalInJ * n) * inl : glm::dvec3(0.0);
-              auto cosine = [&](const GridSample& g) {
-                if (nb.similarity > 0) return glm::dot(nInJ, glm::dvec3(g.d));
-                const glm::dvec3 dw = nb.dirToWorld * glm::dvec3(g.d);
-                const double dl = glm::length(dw);
-                return dl > 0 ? glm::dot(nw, dw / dl) : 0.0;
-              };
-              auto occlusion = [&](float A, double c) -> double {
-                if (!(A > 0.0f)) return 0.0;
-                if (!cone) return A;
-                return opt.tclipTable ? tclipTableBilinear(*opt.tclipTable, opt.tclipSize, c, A) : tclip(c, A);
-              };
-              GridSample plain;
-              double ao;
-              if (opt.lookup == GridLookup::Plain) {
-                if (!nb.grid->sample(q, plain.A, plain.d)) continue;
-                ao = occlusion(plain.A, cone ? cosine(plain) : 0.0);
-              } else {
-                // The receiver's normal in j's block space: with a similarity, n_w rotated back (unit).
-                glm::dvec3 nj = nInJ;
-                if (!(nb.similarity > 0)) {
-                  nj = nb.normalToNeighbour * n;
-                  const double njl = glm::length(nj);
-                  nj = njl > 0 ? nj / njl : glm::dvec3(0.0);
-                }
-                GridSample plane;
-                const PlaneLookup how = nb.grid->samplePlane(*nb.frame, q, nj, nb.offset, plane, plain, nb.owner, nb.self);
-                if (how == PlaneLookup::Outside) continue;
-                const double cPlain = cone ? cosine(plain) : 0.0;
-                if (how == PlaneLookup::Plane) {
-                  // Leaving out the corners behind the plane may only take away occlusion (that of the
-                  // half-space the receiver cannot see): where the corners in front are darker than the
-                  // plain lookup (nearer an occluder the receiver faces, e.g. a table's underside over a
-                  // floor), the plain value is the better estimate. T_clip grows with A and with c, so
-                  // one evaluation decides when both grow or both shrink.
-                  const double cPlane = cone ? cosine(plane) : 0.0;
-                  if (plane.A >= plain.A && cPlane >= cPlain) ao = occlusion(plain.A, cPlain);
-                  else if (plane.A <= plain.A && cPlane <= cPlain) ao = occlusion(plane.A, cPlane);
-                  else {
-                    // Both are needed unless one is 0: a cone wholly below the horizon (|c| >= sin alpha
-                    // with c < 0) costs no arc tangent, so it goes first.
-                    const double first = occlusion(plane.A, cPlane);
-                    ao = first > 0.0 ? std::min(first, occlusion(plain.A, cPlain)) : first;
-                  }
-                } else {
-                  ao = occlusion(plain.A, cPlain);
-                  if (how == PlaneLookup::Facing) {
-                    ++facing;
-                    if (opt.diagnostics) out.facing[t] = uint8_t(std::min(255, out.facing[t] + 1));
-                  } else {
-                    ++fallbacks;
-                  }
-                }
+            TileTexel T;
+            T.t = t, T.p = glm::dvec3(B.position[t]), T.n = glm::dvec3(B.normal[t]);
+            T.nw = normalToWorld * T.n;
+            const double nl = glm::length(T.nw);
+            T.inl = nl > 0 ? 1.0 / nl : 0.0;
+            T.nw *= T.inl;
+            T.v = B.visibility[t];
+            texels.push_back(T);
+          }
+        for (const uint32_t k : active) {
+          const Neighbour& nb = nbs[k];
+          for (TileTexel& T : texels) {
+            // toNeighbour * (p, 1) without its last row, summed as glm sums a matrix-vector product.
+            const glm::dmat4& m = nb.toNeighbour;
+            const glm::dvec3 q = (glm::dvec3(m[0]) * T.p.x + glm::dvec3(m[1]) * T.p.y) + (glm::dvec3(m[2]) * T.p.z + glm::dvec3(m[3]));
+            // AO_j of a grid sample: T_clip(n_w . d_w, A) (cone), or A (simple, or a grid without d).
+            const bool cone = opt.model == OcclusionModel::Cone && nb.grid->hasDirection;
+            const glm::dvec3 nInJ = nb.similarity > 0 ? (nb.normalInJ * T.n) * T.inl : glm::dvec3(0.0);
+            auto cosine = [&](const GridSample& g) {
+              if (nb.similarity > 0) return glm::dot(nInJ, glm::dvec3(g.d));
+              const glm::dvec3 dw = nb.dirToWorld * glm::dvec3(g.d);
+              const double dl = glm::length(dw);
+              return dl > 0 ? glm::dot(T.nw, dw / dl) : 0.0;
+            };
+            auto occlusion = [&](float A, double c) -> double {
+              if (!(A > 0.0f)) return 0.0;
+              if (!cone) return A;
+              return opt.tclipTable ? tclipTableBilinear(*opt.tclipTable, opt.tclipSize, c, A) : tclip(c, A);
+            };
+            GridSample plain;
+            double ao;
+            if (opt.lookup == GridLookup::Plain) {
+              if (!nb.grid->sample(q, plain.A, plain.d)) continue;
+              ao = occlusion(plain.A, cone ? cosine(plain) : 0.0);
+            } else {
+              // The receiver's normal in j's block space: with a similarity, n_w rotated back (unit).
+              glm::dvec3 nj = nInJ;
+              if (!(nb.similarity > 0)) {
+                nj = nb.normalToNeighbour * T.n;
+                const double njl = glm::length(nj);
+                nj = njl > 0 ? nj / njl : glm::dvec3(0.0);
               }
-              ++evals;
-              if (ao > 0) {
-                v *= 1.0 - std::min(ao, 1.0);
-                reachedBy[w * nbs.size() + k] = 1;
-                if (opt.diagnostics) out.occluders[t] = uint8_t(std::min(255, out.occluders[t] + 1));
+              GridSample plane;
+              const PlaneLookup how = nb.grid->samplePlane(*nb.frame, q, nj, nb.offset, plane, plain, nb.owner, nb.self);
+              if (how == PlaneLookup::Outside) continue;
+              const double cPlain = cone ? cosine(plain) : 0.0;
+              if (how == PlaneLookup::Plane) {
+                // Leaving out the corners behind the plane may only take away occlusion (that of the
+                // half-space the receiver cannot see): where the corners in front are darker than the
+                // plain lookup (nearer an occluder the receiver faces, e.g. a table's underside over a
+                // floor), the plain value is the better estimate. T_clip grows with A and with c, so
+                // one evaluation decides when both grow or both shrink.
+                const double cPlane = cone ? cosine(plane) : 0.0;
+                if (plane.A >= plain.A && cPlane >= cPlain) ao = occlusion(plain.A, cPlain);
+                else if (plane.A <= plain.A && cPlane <= cPlain) ao = occlusion(plane.A, cPlane);
+                else {
+                  // Both are needed unless one is 0: a cone wholly below the horizon (|c| >= sin alpha
+                  // with c < 0) costs no arc tangent, so it goes first.
+                  const double first = occlusion(plane.A, cPlane);
+                  ao = first > 0.0 ? std::min(first, occlusion(plain.A, cPlain)) : first;
+                }
+              } else {
+                ao = occlusion(plain.A, cPlain);
+                if (how == PlaneLookup::Facing) {
+                  ++facing;
+                  if (opt.diagnostics) out.facing[T.t] = uint8_t(std::min(255, out.facing[T.t] + 1));
+                } else {
+                  ++fallbacks;
+                }
               }
             }
-            out.visibility[t] = float(v);
+            ++evals;
+            if (ao > 0) {
+              T.v *= 1.0 - std::min(ao, 1.0);
+              reachedBy[w * nbs.size() + k] = 1;
+              if (opt.diagnostics) out.occluders[T.t] = uint8_t(std::min(255, out.occluders[T.t] + 1));
+            }
           }
+        }
+        for (const TileTexel& T : texels) out.visibility[T.t] = float(T.v);
         tileEvaluations[w] = evals, tileFallbacks[w] = fallbacks, tileFacing[w] = facing;
       }
       tracker.add(workEnd - workBegin);
