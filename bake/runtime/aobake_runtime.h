@@ -77,7 +77,9 @@ typedef void (*aobake_parallel_for_fn)(void* user, size_t n, size_t grain, aobak
 AOBAKE_API aobake_status aobake_runtime_set_task_hook(aobake_runtime* rt, aobake_parallel_for_fn hook, void* user);
 AOBAKE_API int aobake_runtime_has_tbb(void);
 
-/* Blocks. From files: NAME.bake.json and the maps and grid it lists (name null: the report's). */
+/* Blocks. From files: NAME.bake.json and the maps and grid it lists (name null: the report's). A loaded
+ * block with a grid also holds its points packed for the lookups: 32 bytes per grid point (1 MiB for
+ * 32 x 32 x 32), besides the grid itself. */
 AOBAKE_API aobake_status aobake_runtime_load_block(aobake_runtime* rt, const char* bake_json, const char* name,
                                                    int* out_block);
 /* From memory (everything is copied). Arrays are width*height texels, row-major, row 0 = top (v = 0). */
