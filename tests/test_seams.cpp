@@ -31,6 +31,7 @@
 #include "bake/pipeline/reference_bake.h"
 #include "cli_runner.h"
 #include "bake/runtime/exr_io.h"
+#include "bake/runtime/float_lanes.h"
 #include "formats/gltf_writer.h"
 #include "mesh_builders.h"
 
@@ -877,3 +878,157 @@ TEST(SeamsCompare, VisibleAndAllFiguresByHand) {
   EXPECT_EQ(rb["all"]["texels"], 9);
 }
 
+
+// ---------------------------------------------------------------------------------------------------
+// The plane lookup's packed float kernel against its definition in double
+
+namespace {
+
+// DESIGN.md 4 / ao_grid.h, written out directly: per corner of the cell of q (= p, or p + offset n
+// clamped), the trilinear weight at p (plain) and at q (plane, only corners with (corner - p) . n >=
+// -1e-6 cell), corners inside a third instance left out (the lookup without owners when that leaves no
+// weight); plain = sums at p, plane = front sums at q, Facing when an interior corner has plane weight.
+PlaneLookup planeByDefinition(const AoGrid& g, const glm::dvec3& p, const glm::dvec3& n, double offset, GridSample& plane,
+                              GridSample& plain, const uint8_t* owner, uint8_t self) {
+  plane = plain = GridSample{};
+  if (!g.contains(p)) return PlaneLookup::Outside;
+  glm::dvec3 q = p;
+  for (int a = 0; a < 3; ++a) q[a] = std::clamp(p[a] + offset * n[a], double(g.bounds.lo[a]), double(g.bounds.hi[a]));
+  const double h = g.minSpacing();
+  auto sums = [&](const glm::dvec3& x, bool front, double& W, double& SA, glm::dvec3& SD, bool& facing) {
+    W = SA = 0, SD = glm::dvec3(0), facing = false;
+    int i0[3];
+    double t[3];
+    for (int a = 0; a < 3; ++a) {
+      const double u = (x[a] - g.bounds.lo[a]) / (double(g.bounds.hi[a]) - g.bounds.lo[a]) * (g.res[a] - 1);
+      i0[a] = std::min(int(std::floor(u)), g.res[a] - 2), t[a] = u - i0[a];
+    }
+    for (int c = 0; c < 8; ++c) {
+      int ii[3];
+      double w = 1;
+      for (int a = 0; a < 3; ++a) ii[a] = i0[a] + ((c >> a) & 1), w *= (c >> a) & 1 ? t[a] : 1 - t[a];
+      const size_t m = g.index(ii[0], ii[1], ii[2]);
+      if (owner && owner[m] != 0 && owner[m] != self) continue;
+      if (front && glm::dot(g.position(ii[0], ii[1], ii[2]) - p, n) < -1e-6 * h) continue;
+      W += w, SA += w * g.A[m], SD += w * double(g.A[m]) * glm::dvec3(g.d[m]);
+      facing |= front && w > 0 && g.A[m] > 0 && g.d[m] == glm::vec3(0);
+    }
+  };
+  double W, SA, FW, FA;
+  glm::dvec3 SD, FD;
+  bool unused, facing;
+  sums(p, false, W, SA, SD, unused);
+  sums(q, true, FW, FA, FD, facing);
+  double allW = 0, planeW = 0;  // with owners: the weights left, plain and plane
+  if (owner) {
+    glm::dvec3 dummy;
+    bool f;
+    double a;
+    sums(p, false, allW, a, dummy, f);
+    // every corner's plane weight at q, in front or not
+    int i0[3];
+    double t[3];
+    for (int ax = 0; ax < 3; ++ax) {
+      const double u = (q[ax] - g.bounds.lo[ax]) / (double(g.bounds.hi[ax]) - g.bounds.lo[ax]) * (g.res[ax] - 1);
+      i0[ax] = std::min(int(std::floor(u)), g.res[ax] - 2), t[ax] = u - i0[ax];
+    }
+    for (int c = 0; c < 8; ++c) {
+      int ii[3];
+      double w = 1;
+      for (int ax = 0; ax < 3; ++ax) ii[ax] = i0[ax] + ((c >> ax) & 1), w *= (c >> ax) & 1 ? t[ax] : 1 - t[ax];
+      const size_t m = g.index(ii[0], ii[1], ii[2]);
+      if (owner[m] == 0 || owner[m] == self) planeW += w;
+    }
+    if (!(allW > 0) || !(planeW > 0)) return planeByDefinition(g, p, n, offset, plane, plain, nullptr, 0);
+  }
+  plain.A = float(owner ? SA / W : SA);
+  // The plain direction interpolates d itself (not A d).
+  glm::dvec3 pd(0);
+  {
+    int i0[3];
+    double t[3];
+    for (int a = 0; a < 3; ++a) {
+      const double u = (p[a] - g.bounds.lo[a]) / (double(g.bounds.hi[a]) - g.bounds.lo[a]) * (g.res[a] - 1);
+      i0[a] = std::min(int(std::floor(u)), g.res[a] - 2), t[a] = u - i0[a];
+    }
+    for (int c = 0; c < 8; ++c) {
+      int ii[3];
+      double w = 1;
+      for (int a = 0; a < 3; ++a) ii[a] = i0[a] + ((c >> a) & 1), w *= (c >> a) & 1 ? t[a] : 1 - t[a];
+      const size_t m = g.index(ii[0], ii[1], ii[2]);
+      if (owner && owner[m] != 0 && owner[m] != self) continue;
+      pd += w * glm::dvec3(g.d[m]);
+    }
+  }
+  if (glm::length(pd) > 1e-12) plain.d = glm::vec3(glm::normalize(pd));
+  if (facing) return PlaneLookup::Facing;
+  if (!(FW > 0)) return PlaneLookup::NoCornerInFront;
+  plane.A = float(FA / FW);
+  if (glm::length(FD) > 1e-12) plane.d = glm::vec3(glm::normalize(FD));
+  return PlaneLookup::Plane;
+}
+
+}  // namespace
+
+TEST(SamplePlane, PackedKernelMatchesItsDefinition) {
+  // Random grids (some interior points, some points owned by other instances), random receivers and
+  // normals, with and without an offset: the lookup (GridFrame's packed points, float lanes) agrees with
+  // the definition in double, case for case, to float rounding.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  AoGrid g;
+  g.res = {6, 4, 5};
+  g.bounds.lo = glm::vec3(-1.0f, 0.0f, -0.5f), g.bounds.hi = glm::vec3(1.5f, 0.8f, 0.7f);
+  g.A.resize(g.points()), g.d.resize(g.points());
+  std::vector<uint8_t> owner(g.points(), 0);
+  for (size_t m = 0; m < g.points(); ++m) {
+    g.A[m] = float(U(rng));
+    g.d[m] = glm::normalize(glm::vec3(float(U(rng) - 0.5), float(U(rng) - 0.5), float(U(rng) - 0.5)));
+    if (U(rng) < 0.08) g.d[m] = glm::vec3(0.0f);  // interior (filled)
+    if (U(rng) < 0.15) owner[m] = uint8_t(1 + int(U(rng) * 3));  // inside instance 1, 2 or 3
+  }
+  const GridFrame frame(g);
+  int cases[4] = {0, 0, 0, 0}, checked = 0;
+  for (int it = 0; it < 20000; ++it) {
+    const glm::dvec3 p(-1.1 + 2.7 * U(rng), -0.1 + 1.0 * U(rng), -0.6 + 1.4 * U(rng));
+    const glm::dvec3 n = glm::normalize(glm::dvec3(U(rng) - 0.5, U(rng) - 0.5, U(rng) - 0.5));
+    const double offset = it % 3 == 0 ? 0.3 * U(rng) : 0.0;
+    const uint8_t* own = it % 2 ? owner.data() : nullptr;
+    GridSample plane, plain, wantPlane, wantPlain;
+    const PlaneLookup how = g.samplePlane(frame, p, n, offset, plane, plain, own, 2);
+    const PlaneLookup want = planeByDefinition(g, p, n, offset, wantPlane, wantPlain, own, 2);
+    ASSERT_EQ(int(how), int(want)) << "lookup " << it;
+    ++cases[int(how)];
+    if (how == PlaneLookup::Outside) continue;
+    ++checked;
+    ASSERT_NEAR(plain.A, wantPlain.A, 2e-6) << "lookup " << it;
+    ASSERT_NEAR(glm::length(glm::dvec3(plain.d - wantPlain.d)), 0.0, 2e-4) << "lookup " << it;
+    if (how != PlaneLookup::Plane) continue;
+    ASSERT_NEAR(plane.A, wantPlane.A, 2e-6) << "lookup " << it;
+    ASSERT_NEAR(glm::length(glm::dvec3(plane.d - wantPlane.d)), 0.0, 2e-4) << "lookup " << it;
+  }
+  std::printf("  %d lookups checked: outside %d, plane %d, facing %d\n", checked, cases[0], cases[1], cases[2]);
+  EXPECT_GT(cases[int(PlaneLookup::Plane)], 5000);
+  EXPECT_GT(cases[int(PlaneLookup::Facing)], 500);
+  EXPECT_GT(cases[int(PlaneLookup::Outside)], 1000);
+}
+
+TEST(SamplePlane, FloatLanesAgreeBitForBit) {
+  // The lanes the corner sums use (vector extensions here) and the plain struct other compilers get:
+  // the same multiply-add chain over random values gives the same bits in every lane.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> U(-2.0f, 2.0f);
+  std::vector<float> data(4 * 64);
+  for (float& x : data) x = U(rng);
+  FloatLanes v{};
+  FloatLanesScalar s{};
+  for (int k = 0; k < 64; ++k) {
+    const float w = U(rng);
+    v = v + loadLanes<FloatLanes>(&data[4 * k]) * w;
+    s = s + loadLanes<FloatLanesScalar>(&data[4 * k]) * w;
+  }
+  for (int l = 0; l < 4; ++l) {
+    float a = v[l], b = s[l];
+    EXPECT_EQ(std::memcmp(&a, &b, sizeof a), 0) << "lane " << l << ": " << a << " vs " << b;
+  }
+}

@@ -7,7 +7,7 @@
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set(AOBAKE_RUNTIME_SOURCES
-  errors.h block_mesh.h
+  errors.h block_mesh.h float_lanes.h
   file_io.cpp json_file.cpp parallel.cpp progress.cpp
   tclip.cpp ao_grid.cpp box_index.cpp compositor.cpp
   exr_io.cpp grid_file.cpp layout.cpp baked_block.cpp

@@ -1,8 +1,8 @@
 #include "bake/runtime/ao_grid.h"
+#include "bake/runtime/float_lanes.h"
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 
 namespace aobake {
 
@@ -80,25 +80,7 @@ struct CornerSums {  // every field is set by cornerSumsFor (no initializers: tw
   bool facing;  // an interior corner (filled, no direction) with weight in front of the plane
 };
 
-// Four float lanes for the corner sums: GCC's and Clang's vector extensions (SSE on x86-64, NEON on
-// ARM); elsewhere a plain struct with the same lane-by-lane operations, so every compiler computes the
-// same values.
-#if defined(__GNUC__) || defined(__clang__)
-typedef float F4 __attribute__((vector_size(16)));
-#else
-struct F4 {
-  float l[4];
-  float operator[](int i) const { return l[i]; }
-  F4 operator+(const F4& o) const { return {{l[0] + o.l[0], l[1] + o.l[1], l[2] + o.l[2], l[3] + o.l[3]}}; }
-  F4 operator*(float s) const { return {{l[0] * s, l[1] * s, l[2] * s, l[3] * s}}; }
-};
-#endif
-
-inline F4 load4(const float* p) {
-  F4 v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
+using F4 = FloatLanes;
 
 // Instantiated per case, so the common one (no offset) carries no dead work: kSame (x = y), kOwner
 // (owner given).
@@ -150,8 +132,8 @@ bool cornerSumsFor(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& y,
     }
     const float vf = (da[0][b0] + da[1][b1]) + da[2][b2] >= F.tolerance ? v : 0.0f;
     const float* q = P + 8 * idx;
-    all = all + load4(q) * w;
-    front = front + load4(q + 4) * vf;
+    all = all + loadLanes<F4>(q) * w;
+    front = front + loadLanes<F4>(q + 4) * vf;
     frontW += vf, frontA += vf * q[0];
   }
   s.allA = all[0], s.frontA = frontA, s.frontW = frontW;
