@@ -888,6 +888,22 @@ namespace {
 // clamped), the trilinear weight at p (plain) and at q (plane, only corners with (corner - p) . n >=
 // -1e-6 cell), corners inside a third instance left out (the lookup without owners when that leaves no
 // weight); plain = sums at p, plane = front sums at q, Facing when an interior corner has plane weight.
+// The 8 corners of the cell of x: grid indices, trilinear weights, positions.
+void cellCorners(const AoGrid& g, const glm::dvec3& x, size_t idx[8], double w[8], glm::dvec3 pos[8]) {
+  int i0[3];
+  double t[3];
+  for (int a = 0; a < 3; ++a) {
+    const double u = (x[a] - g.bounds.lo[a]) / (double(g.bounds.hi[a]) - g.bounds.lo[a]) * (g.res[a] - 1);
+    i0[a] = std::min(int(std::floor(u)), g.res[a] - 2), t[a] = u - i0[a];
+  }
+  for (int c = 0; c < 8; ++c) {
+    int ii[3];
+    w[c] = 1;
+    for (int a = 0; a < 3; ++a) ii[a] = i0[a] + ((c >> a) & 1), w[c] *= (c >> a) & 1 ? t[a] : 1 - t[a];
+    idx[c] = g.index(ii[0], ii[1], ii[2]), pos[c] = g.position(ii[0], ii[1], ii[2]);
+  }
+}
+
 PlaneLookup planeByDefinition(const AoGrid& g, const glm::dvec3& p, const glm::dvec3& n, double offset, GridSample& plane,
                               GridSample& plain, const uint8_t* owner, uint8_t self) {
   plane = plain = GridSample{};
@@ -895,76 +911,34 @@ PlaneLookup planeByDefinition(const AoGrid& g, const glm::dvec3& p, const glm::d
   glm::dvec3 q = p;
   for (int a = 0; a < 3; ++a) q[a] = std::clamp(p[a] + offset * n[a], double(g.bounds.lo[a]), double(g.bounds.hi[a]));
   const double h = g.minSpacing();
-  auto sums = [&](const glm::dvec3& x, bool front, double& W, double& SA, glm::dvec3& SD, bool& facing) {
-    W = SA = 0, SD = glm::dvec3(0), facing = false;
-    int i0[3];
-    double t[3];
-    for (int a = 0; a < 3; ++a) {
-      const double u = (x[a] - g.bounds.lo[a]) / (double(g.bounds.hi[a]) - g.bounds.lo[a]) * (g.res[a] - 1);
-      i0[a] = std::min(int(std::floor(u)), g.res[a] - 2), t[a] = u - i0[a];
+  size_t ip[8], iq[8];
+  double wp[8], wq[8];
+  glm::dvec3 xp[8], xq[8];
+  cellCorners(g, p, ip, wp, xp);
+  cellCorners(g, q, iq, wq, xq);
+  auto kept = [&](size_t m) { return !owner || owner[m] == 0 || owner[m] == self; };
+  double allW = 0, allA = 0, planeW = 0, frontW = 0, frontA = 0;
+  glm::dvec3 allD(0), frontD(0);
+  bool facing = false;
+  for (int c = 0; c < 8; ++c) {
+    if (kept(ip[c])) {
+      const size_t m = ip[c];
+      allW += wp[c], allA += wp[c] * g.A[m], allD += wp[c] * glm::dvec3(g.d[m]);  // plain: d itself
     }
-    for (int c = 0; c < 8; ++c) {
-      int ii[3];
-      double w = 1;
-      for (int a = 0; a < 3; ++a) ii[a] = i0[a] + ((c >> a) & 1), w *= (c >> a) & 1 ? t[a] : 1 - t[a];
-      const size_t m = g.index(ii[0], ii[1], ii[2]);
-      if (owner && owner[m] != 0 && owner[m] != self) continue;
-      if (front && glm::dot(g.position(ii[0], ii[1], ii[2]) - p, n) < -1e-6 * h) continue;
-      W += w, SA += w * g.A[m], SD += w * double(g.A[m]) * glm::dvec3(g.d[m]);
-      facing |= front && w > 0 && g.A[m] > 0 && g.d[m] == glm::vec3(0);
-    }
-  };
-  double W, SA, FW, FA;
-  glm::dvec3 SD, FD;
-  bool unused, facing;
-  sums(p, false, W, SA, SD, unused);
-  sums(q, true, FW, FA, FD, facing);
-  double allW = 0, planeW = 0;  // with owners: the weights left, plain and plane
-  if (owner) {
-    glm::dvec3 dummy;
-    bool f;
-    double a;
-    sums(p, false, allW, a, dummy, f);
-    // every corner's plane weight at q, in front or not
-    int i0[3];
-    double t[3];
-    for (int ax = 0; ax < 3; ++ax) {
-      const double u = (q[ax] - g.bounds.lo[ax]) / (double(g.bounds.hi[ax]) - g.bounds.lo[ax]) * (g.res[ax] - 1);
-      i0[ax] = std::min(int(std::floor(u)), g.res[ax] - 2), t[ax] = u - i0[ax];
-    }
-    for (int c = 0; c < 8; ++c) {
-      int ii[3];
-      double w = 1;
-      for (int ax = 0; ax < 3; ++ax) ii[ax] = i0[ax] + ((c >> ax) & 1), w *= (c >> ax) & 1 ? t[ax] : 1 - t[ax];
-      const size_t m = g.index(ii[0], ii[1], ii[2]);
-      if (owner[m] == 0 || owner[m] == self) planeW += w;
-    }
-    if (!(allW > 0) || !(planeW > 0)) return planeByDefinition(g, p, n, offset, plane, plain, nullptr, 0);
+    if (!kept(iq[c])) continue;
+    const size_t m = iq[c];
+    planeW += wq[c];
+    if (glm::dot(xq[c] - p, n) < -1e-6 * h) continue;  // behind the receiver's tangent plane
+    frontW += wq[c], frontA += wq[c] * g.A[m], frontD += wq[c] * double(g.A[m]) * glm::dvec3(g.d[m]);
+    facing |= wq[c] > 0 && g.A[m] > 0 && g.d[m] == glm::vec3(0);
   }
-  plain.A = float(owner ? SA / W : SA);
-  // The plain direction interpolates d itself (not A d).
-  glm::dvec3 pd(0);
-  {
-    int i0[3];
-    double t[3];
-    for (int a = 0; a < 3; ++a) {
-      const double u = (p[a] - g.bounds.lo[a]) / (double(g.bounds.hi[a]) - g.bounds.lo[a]) * (g.res[a] - 1);
-      i0[a] = std::min(int(std::floor(u)), g.res[a] - 2), t[a] = u - i0[a];
-    }
-    for (int c = 0; c < 8; ++c) {
-      int ii[3];
-      double w = 1;
-      for (int a = 0; a < 3; ++a) ii[a] = i0[a] + ((c >> a) & 1), w *= (c >> a) & 1 ? t[a] : 1 - t[a];
-      const size_t m = g.index(ii[0], ii[1], ii[2]);
-      if (owner && owner[m] != 0 && owner[m] != self) continue;
-      pd += w * glm::dvec3(g.d[m]);
-    }
-  }
-  if (glm::length(pd) > 1e-12) plain.d = glm::vec3(glm::normalize(pd));
+  if (owner && (!(allW > 0) || !(planeW > 0))) return planeByDefinition(g, p, n, offset, plane, plain, nullptr, 0);
+  plain.A = float(owner ? allA / allW : allA);
+  if (glm::length(allD) > 1e-12) plain.d = glm::vec3(glm::normalize(allD));
   if (facing) return PlaneLookup::Facing;
-  if (!(FW > 0)) return PlaneLookup::NoCornerInFront;
-  plane.A = float(FA / FW);
-  if (glm::length(FD) > 1e-12) plane.d = glm::vec3(glm::normalize(FD));
+  if (!(frontW > 0)) return PlaneLookup::NoCornerInFront;
+  plane.A = float(frontA / frontW);
+  if (glm::length(frontD) > 1e-12) plane.d = glm::vec3(glm::normalize(frontD));
   return PlaneLookup::Plane;
 }
 
