@@ -114,6 +114,14 @@ bool cornerSumsFor(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& y,
   // two multiply-adds; the order is fixed, so the result is the same for any thread count. A corner
   // left out (inside a third instance; behind the plane, for the plane sample) has weight 0.
   const float* P = F.packed.data();
+  // The x and y axes' four corner pairs first (l = b0 + 2 b1): weights, offsets along n, indices.
+  double wXY[4], vXY[4], daXY[4];
+  size_t offXY[4];
+  for (int l = 0; l < 4; ++l) {
+    const int b0 = l & 1, b1 = l >> 1;
+    wXY[l] = wx[0][b0] * wx[1][b1], vXY[l] = kSame ? wXY[l] : wy[0][b0] * wy[1][b1];
+    daXY[l] = da[0][b0] + da[1][b1], offXY[l] = off[0][b0] + off[1][b1];
+  }
   F4 all{}, front{};
   float allW = 0.0f, planeW = 0.0f, frontW = 0.0f, frontA = 0.0f;
 #if defined(__clang__)
@@ -122,15 +130,15 @@ bool cornerSumsFor(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& y,
 #pragma GCC unroll 8
 #endif
   for (int k = 0; k < 8; ++k) {
-    const int b0 = k & 1, b1 = (k >> 1) & 1, b2 = k >> 2;
-    const size_t idx = off[0][b0] + off[1][b1] + off[2][b2];
-    float w = float(wx[0][b0] * (wx[1][b1] * wx[2][b2])), v = kSame ? w : float(wy[0][b0] * (wy[1][b1] * wy[2][b2]));
+    const int l = k & 3, b2 = k >> 2;
+    const size_t idx = offXY[l] + off[2][b2];
+    float w = float(wXY[l] * wx[2][b2]), v = kSame ? w : float(vXY[l] * wy[2][b2]);
     if constexpr (kOwner) {
       const uint8_t o = owner[idx];
       if (o != 0 && o != self) w = v = 0.0f;  // inside a third instance
       allW += w, planeW += v;
     }
-    const float vf = (da[0][b0] + da[1][b1]) + da[2][b2] >= F.tolerance ? v : 0.0f;
+    const float vf = daXY[l] + da[2][b2] >= F.tolerance ? v : 0.0f;
     const float* q = P + 8 * idx;
     all = all + loadLanes<F4>(q) * w;
     front = front + loadLanes<F4>(q + 4) * vf;
