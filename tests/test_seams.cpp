@@ -947,7 +947,9 @@ PlaneLookup planeByDefinition(const AoGrid& g, const glm::dvec3& p, const glm::d
 TEST(SamplePlane, PackedKernelMatchesItsDefinition) {
   // Random grids (some interior points, some points owned by other instances), random receivers and
   // normals, with and without an offset: the lookup (GridFrame's packed points, float lanes) agrees with
-  // the definition in double, case for case, to float rounding.
+  // the definition in double, case for case, to float rounding (measured: A within 1.8e-7, d within 1e-6;
+  // bounds 5e-7, a few float ulps of the 8-term sums, and 1e-5 for the normalized direction, whose
+  // error grows as the corners' directions cancel).
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> U(0.0, 1.0);
   AoGrid g;
@@ -963,6 +965,7 @@ TEST(SamplePlane, PackedKernelMatchesItsDefinition) {
   }
   const GridFrame frame(g);
   int cases[4] = {0, 0, 0, 0}, checked = 0;
+  double worstA = 0, worstD = 0;
   for (int it = 0; it < 20000; ++it) {
     const glm::dvec3 p(-1.1 + 2.7 * U(rng), -0.1 + 1.0 * U(rng), -0.6 + 1.4 * U(rng));
     const glm::dvec3 n = glm::normalize(glm::dvec3(U(rng) - 0.5, U(rng) - 0.5, U(rng) - 0.5));
@@ -975,13 +978,18 @@ TEST(SamplePlane, PackedKernelMatchesItsDefinition) {
     ++cases[int(how)];
     if (how == PlaneLookup::Outside) continue;
     ++checked;
-    ASSERT_NEAR(plain.A, wantPlain.A, 2e-6) << "lookup " << it;
-    ASSERT_NEAR(glm::length(glm::dvec3(plain.d - wantPlain.d)), 0.0, 2e-4) << "lookup " << it;
+    worstA = std::max(worstA, std::fabs(double(plain.A) - wantPlain.A));
+    worstD = std::max(worstD, glm::length(glm::dvec3(plain.d - wantPlain.d)));
+    ASSERT_NEAR(plain.A, wantPlain.A, 5e-7) << "lookup " << it;
+    ASSERT_NEAR(glm::length(glm::dvec3(plain.d - wantPlain.d)), 0.0, 1e-5) << "lookup " << it;
     if (how != PlaneLookup::Plane) continue;
-    ASSERT_NEAR(plane.A, wantPlane.A, 2e-6) << "lookup " << it;
-    ASSERT_NEAR(glm::length(glm::dvec3(plane.d - wantPlane.d)), 0.0, 2e-4) << "lookup " << it;
+    worstA = std::max(worstA, std::fabs(double(plane.A) - wantPlane.A));
+    worstD = std::max(worstD, glm::length(glm::dvec3(plane.d - wantPlane.d)));
+    ASSERT_NEAR(plane.A, wantPlane.A, 5e-7) << "lookup " << it;
+    ASSERT_NEAR(glm::length(glm::dvec3(plane.d - wantPlane.d)), 0.0, 1e-5) << "lookup " << it;
   }
-  std::printf("  %d lookups checked: outside %d, plane %d, facing %d\n", checked, cases[0], cases[1], cases[2]);
+  std::printf("  %d lookups checked: outside %d, plane %d, facing %d; largest differences: A %.2g, d %.2g\n", checked,
+              cases[0], cases[1], cases[2], worstA, worstD);
   EXPECT_GT(cases[int(PlaneLookup::Plane)], 5000);
   EXPECT_GT(cases[int(PlaneLookup::Facing)], 500);
   EXPECT_GT(cases[int(PlaneLookup::Outside)], 1000);

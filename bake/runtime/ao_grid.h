@@ -91,7 +91,8 @@ struct AoGrid {
   //   neighbour is there.
   PlaneLookup samplePlane(const glm::dvec3& p, const glm::dvec3& n, double offset, GridSample& plane,
                           GridSample& plain, const uint8_t* owner = nullptr, uint8_t self = 0) const;
-  // The same with this grid's frame made beforehand (GridFrame(*this), for callers that look up often).
+  // The overload above makes a GridFrame on every call (it packs every grid point: O(points)), so it
+  // suits one-off lookups; callers that look up often make the frame once and pass it here.
   PlaneLookup samplePlane(const GridFrame& frame, const glm::dvec3& p, const glm::dvec3& n, double offset,
                           GridSample& plane, GridSample& plain, const uint8_t* owner = nullptr, uint8_t self = 0) const;
   // The smallest spacing between grid points along an axis with more than one point (metres of block

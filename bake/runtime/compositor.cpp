@@ -321,12 +321,12 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
           }
         for (const uint32_t k : active) {
           const Neighbour& nb = nbs[k];
+          // AO_j of a grid sample: T_clip(n_w . d_w, A) (cone), or A (simple, or a grid without d).
+          const bool cone = opt.model == OcclusionModel::Cone && nb.grid->hasDirection;
           for (TileTexel& T : texels) {
             // toNeighbour * (p, 1) without its last row, summed as glm sums a matrix-vector product.
             const glm::dmat4& m = nb.toNeighbour;
             const glm::dvec3 q = (glm::dvec3(m[0]) * T.p.x + glm::dvec3(m[1]) * T.p.y) + (glm::dvec3(m[2]) * T.p.z + glm::dvec3(m[3]));
-            // AO_j of a grid sample: T_clip(n_w . d_w, A) (cone), or A (simple, or a grid without d).
-            const bool cone = opt.model == OcclusionModel::Cone && nb.grid->hasDirection;
             const glm::dvec3 nInJ = nb.similarity > 0 ? (nb.normalInJ * T.n) * T.inl : glm::dvec3(0.0);
             auto cosine = [&](const GridSample& g) {
               if (nb.similarity > 0) return glm::dot(nInJ, glm::dvec3(g.d));
@@ -366,8 +366,7 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
                 if (plane.A >= plain.A && cPlane >= cPlain) ao = occlusion(plain.A, cPlain);
                 else if (plane.A <= plain.A && cPlane <= cPlain) ao = occlusion(plane.A, cPlane);
                 else {
-                  // Both are needed unless one is 0: a cone wholly below the horizon (|c| >= sin alpha
-                  // with c < 0) costs no arc tangent, so it goes first.
+                  // Both are needed unless the first is 0 (its cone lies wholly below the receiver's horizon).
                   const double first = occlusion(plane.A, cPlane);
                   ao = first > 0.0 ? std::min(first, occlusion(plain.A, cPlain)) : first;
                 }

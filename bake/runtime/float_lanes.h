@@ -2,7 +2,8 @@
 // lane-by-lane IEEE operations, so every compiler computes the same values:
 // - FloatLanesVector: GCC's and Clang's vector extensions (SSE on x86-64, NEON on ARM);
 // - FloatLanesScalar: a plain struct, for other compilers.
-// FloatLanes is the one this compiler uses. tests/test_grid.cpp checks that both agree bit for bit.
+// FloatLanes is the one this compiler uses. tests/test_seams.cpp (SamplePlane.FloatLanesAgreeBitForBit) checks that
+// both agree bit for bit.
 #pragma once
 
 #include <cstring>
