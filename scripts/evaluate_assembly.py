@@ -202,11 +202,45 @@ def section(ctx, md):
         md.append(f"\nThe best offset gains at most {gain:.4f} visible RMS over no offset on these levels, "
                   + ("within the reference's noise, so the default stays 0.\n" if gain < 0.002 else "so it is worth a look.\n"))
 
+    # 2.2b where the grid's layers fall: the same kit at grid sizes around the default.
+    align_sizes = [] if ctx.quick else [24, 28, 32, 36, 40, 48]
+    if align_sizes:
+        md.append("### 2.3 Grid size and where its layers fall\n")
+        md.append("Which grid layers lie just in front of or behind a face (a wall's, a floor's top) changes with the grid "
+                  "size, and the plane lookup's error with it. Cone model, plane lookup, the same maps and references:\n")
+        md.append("| grid points | wall grid points (x, y, z) | room visible RMS | room screen RMS | dungeon visible RMS | "
+                  "dungeon screen RMS |")
+        md.append("|---|---|---|---|---|---|")
+        for g in align_sizes:
+            bdir = os.path.join(base, f"g{g}", "baked")
+            if g not in grid_sizes:
+                run(["bake", *[os.path.join(kit, b + ".glb") for b in every], "-o", bdir, "--force", "-q",
+                     "--resolution", mres, "--samples", msamples, "--distance", "1", "--grid", str(g)])
+            with open(os.path.join(bdir, "wall.bake.json")) as f:
+                wres = json.load(f)["grid"]["resolution"]
+            row = [str(g), " x ".join(str(v) for v in wres)]
+            for l in layouts:
+                lay = os.path.join(base, f"g{g}", l + ".json")
+                write_layout(srcs[l], lay)
+                r = next((r for r in results if r["layout"] == l and r["g"] == g and r["model"] == "cone"
+                          and r["lookup"] == "plane"), None)
+                if r:
+                    c, ss = r["c"], r["ss"]
+                else:
+                    adir = os.path.join(base, f"g{g}", f"{l}_cone_plane")
+                    run(["assemble", lay, "-o", adir, "-q"])
+                    c = compare(os.path.join(adir, "manifest.json"), refs[l]["manifest"], full=True)
+                    ss = screen_space(ctx, os.path.join(adir, "manifest.json"), refs[l]["manifest"],
+                                      os.path.join(adir, "screen.png"))
+                row += [f"{c['overall']['rms']:.4f}", f"{ss['rms']:.4f}"]
+            md.append("| " + " | ".join(row) + " |")
+        md.append("")
+
     # 2.3 error by cause, on the room.
     by_cause(ctx, md, base, default_grid, srcs["room"], refs["room"], mres, msamples, kit)
 
     # 2.4 a flush seam before and after.
-    md.append("### 2.4 A flush seam before and after\n")
+    md.append("### 2.5 A flush seam before and after\n")
     lay = os.path.join(base, f"g{default_grid}", "room.json")
     cam = "0.8,1.6,-1.2,0,1.0,-3.9,55"
     for lookup, name in [("plain", "before"), ("plane", "after")]:
@@ -308,7 +342,7 @@ def by_cause(ctx, md, base, g, src, ref, mres, msamples, kit):
         sums["product"][1] += int(visible.sum())
     rms = {k: np.sqrt(v[0] / v[1]) if v[1] else 0.0 for k, v in sums.items()}
     total2 = sums["total"][0]
-    md.append("### 2.3 What the remaining error is made of (the room)\n")
+    md.append("### 2.4 What the remaining error is made of (the room)\n")
     md.append(f"The default assembly ({g}-point grids, cone, plane) of `samples/layouts/room.json` against its reference, "
               f"over its visible texels (RMS {rms['total']:.4f}). Pair truths and the level for the product were traced "
               f"with {samples} samples per texel.\n")

@@ -32,6 +32,7 @@
 #include "cli_runner.h"
 #include "bake/runtime/exr_io.h"
 #include "bake/runtime/float_lanes.h"
+#include "bake/runtime/grid_file.h"
 #include "formats/gltf_writer.h"
 #include "mesh_builders.h"
 
@@ -542,6 +543,38 @@ TEST(Seams, CrateTwoCentimetresFromAWallOnAFloor) {
   expectWithin(plane, plain, 0.0196, 0.28);
 }
 
+TEST(Seams, CrateTwoCentimetresFromAPanelThinnerThanACell) {
+  // A panel 4 cm thick (z in [-0.02, 0.02]) and a crate whose back face stands 2 cm in front of it. The
+  // panel's grid (6 m longest axis, 32 points; z: 12 points over 2.04 m, spacing 0.185 m) has its layers
+  // at z = -0.093 and 0.093: the corners in front of the crate's back face (normal -z) lie on the
+  // panel's far side, where the panel's occlusion points away from the crate; the corners that see the
+  // panel from the crate's side lie 5 cm behind the back face, inside the crate. Leaving those out as
+  // behind the plane gave the back face no occlusion from the panel (V 1 where the truth is near 0).
+  // They count, since their occluded direction points into the back face's half-space.
+  const BlockDef panel{"panel", {{{0, 0, -0.02}, {4, 3, 0.02}}}, {}};
+  Kit k = bakeKit("seams-panel", {crateDef(), panel});
+  const AoGrid g = readGridFile(k.dir / "baked" / "panel.grid.exr").grid;
+  ASSERT_EQ(g.res.z, 12);
+  Scene s = runScene(k, "cratepanel", {{"panel", "panel", glm::dmat4(1.0)}, {"crate", "crate", translate(2, 0, 0.54)}}, 1024);
+  auto [plane, plain] = report(s, "crate 2 cm from a thin panel");
+  expectHiddenIsContact(s);
+  const InstanceTexels& crate = instanceOf(s, "crate");
+  const auto back = select(crate, [](glm::dvec3, glm::dvec3 n) { return along(n, {0, 0, -1}); });
+  double s2 = 0, mean = 0, meanRef = 0;
+  for (size_t k2 : back) {
+    s2 += std::pow(double(crate.plane[k2]) - crate.V[k2], 2);
+    mean += crate.plane[k2], meanRef += crate.V[k2];
+  }
+  const double n = double(std::max<size_t>(back.size(), 1));
+  std::printf("  crate's back face: %zu texels, mean V assembled %.4f reference %.4f, RMS %.4f\n", back.size(),
+              mean / n, meanRef / n, std::sqrt(s2 / n));
+  EXPECT_GT(back.size(), 500u);
+  // Measured: back face mean V 0.0905 against 0.0283, RMS 0.130 (0.978 with those corners left out:
+  // V = 1.000); the scene RMS 0.0256 (0.181 left out), max 0.469 as the plain lookup's.
+  EXPECT_LE(std::sqrt(s2 / n), 0.16);
+  expectWithin(plane, plain, 0.032, 0.59);
+}
+
 TEST(Seams, PostBetweenTwoWalls) {
   // The kit's straight run: wall, post, wall, the post as thick as the walls (its faces flush with
   // theirs); no floor, so the truth is V = 1 on every visible texel.
@@ -678,12 +711,15 @@ TEST(SamplePlane, CornersBehindThePlaneDoNotDarken) {
   EXPECT_NEAR(plane.A, 0.1175, 1e-6);
   EXPECT_NEAR(plain.A, 0.5 * layer(0) + 0.5 * layer(1), 1e-6);  // the plain lookup blends both: 0.2675
   EXPECT_GT(plain.A, plane.A + 0.1);
-  // Facing +y: the corners at y = 0 are behind; the front layer's 0.4175.
+  // Facing +y: the corners at y = 0 are behind the plane, but their occluded direction (+y) points into
+  // the receiver's half-space (what they see lies in front of it: a panel thinner than a cell between
+  // the receiver and the corners in front), so they count: the plain value.
   ASSERT_EQ(g.samplePlane(p, {0, 1, 0}, 0.0, plane, plain), PlaneLookup::Plane);
-  EXPECT_NEAR(plane.A, layer(1), 1e-6);
-  // A slanted normal: n = (1, 1, 0)/sqrt 2 through p keeps the corners with (x - 0.25) + (y - 0.5) >= 0:
-  // (1, 0, *) and (0, 1, *), (1, 1, *), leaving out (0, 0, *). Weights (tx, ty) = (0.25, 0.5), tz = 0.75.
-  ASSERT_EQ(g.samplePlane(p, glm::normalize(glm::dvec3(1, 1, 0)), 0.0, plane, plain), PlaneLookup::Plane);
+  EXPECT_NEAR(plane.A, plain.A, 1e-6);
+  // A slanted normal: n = (1, 0.5, 0)/|.| through p keeps the corners with (x - 0.25) + (y - 0.5)/2 >= 0:
+  // (1, 0, *) and (0, 1, *) (on the plane), (1, 1, *), leaving out (0, 0, *), whose d . n = 0.447 is
+  // below 1/2. Weights (tx, ty) = (0.25, 0.5), tz = 0.75.
+  ASSERT_EQ(g.samplePlane(p, glm::normalize(glm::dvec3(1, 0.5, 0)), 0.0, plane, plain), PlaneLookup::Plane);
   double wa = 0, wA = 0;
   for (int c = 0; c < 8; ++c) {
     const int i = c & 1, j = (c >> 1) & 1, kk = (c >> 2) & 1;
@@ -692,6 +728,9 @@ TEST(SamplePlane, CornersBehindThePlaneDoNotDarken) {
     wa += w, wA += w * g.A[g.index(i, j, kk)];
   }
   EXPECT_NEAR(plane.A, wA / wa, 1e-6);
+  // Tilted further toward +y (d . n = 0.6 >= 1/2), the same corners count again: the plain value.
+  ASSERT_EQ(g.samplePlane(p, glm::dvec3(0.8, 0.6, 0), 0.0, plane, plain), PlaneLookup::Plane);
+  EXPECT_NEAR(plane.A, plain.A, 1e-6);
 }
 
 TEST(SamplePlane, InteriorCornerInFrontIsFacing) {
@@ -753,12 +792,13 @@ TEST(SamplePlane, NoCornerInFrontOnlyWithANegativeOffset) {
   // p on the box's top face, n out of the box: the top layer, in front (on the plane).
   EXPECT_EQ(g.samplePlane({0.5, 2.0, 0.5}, {0, 1, 0}, 0.0, plane, plain), PlaneLookup::Plane);
   EXPECT_NEAR(plane.A, bilinear(g.A[g.index(0, 2, 0)], g.A[g.index(1, 2, 0)], g.A[g.index(0, 2, 1)], g.A[g.index(1, 2, 1)], 0.5, 0.5), 1e-6);
-  // A negative offset moves the cell behind the plane.
-  EXPECT_EQ(g.samplePlane({0.5, 1.0, 0.5}, {0, 1, 0}, -1.0, plane, plain), PlaneLookup::NoCornerInFront);
+  // A negative offset moves the cell behind the plane (a receiver facing -y, away from the grid's
+  // occluded direction +y, so no corner behind counts).
+  EXPECT_EQ(g.samplePlane({0.5, 0.9, 0.5}, {0, -1, 0}, -1.0, plane, plain), PlaneLookup::NoCornerInFront);
   float A;
   glm::vec3 d;
-  ASSERT_TRUE(g.sample({0.5, 1.0, 0.5}, A, d));
-  EXPECT_EQ(plain.A, A);
+  ASSERT_TRUE(g.sample({0.5, 0.9, 0.5}, A, d));
+  EXPECT_NEAR(plain.A, A, 1e-6);
   EXPECT_EQ(plane.A, 0.0f);
   EXPECT_TRUE(std::isfinite(plain.A) && std::isfinite(plain.d.x));
 }
@@ -886,7 +926,7 @@ namespace {
 
 // DESIGN.md 4 / ao_grid.h, written out directly: per corner of the cell of q (= p, or p + offset n
 // clamped), the trilinear weight at p (plain) and at q (plane, only corners with (corner - p) . n >=
-// -1e-6 cell), corners inside a third instance left out (the lookup without owners when that leaves no
+// -1e-6 cell, or behind it with d . n >= 1/2), corners inside a third instance left out (the lookup without owners when that leaves no
 // weight); plain = sums at p, plane = front sums at q, Facing when an interior corner has plane weight.
 // The 8 corners of the cell of x: grid indices, trilinear weights, positions.
 void cellCorners(const AoGrid& g, const glm::dvec3& x, size_t idx[8], double w[8], glm::dvec3 pos[8]) {
@@ -928,7 +968,11 @@ PlaneLookup planeByDefinition(const AoGrid& g, const glm::dvec3& p, const glm::d
     if (!kept(iq[c])) continue;
     const size_t m = iq[c];
     planeW += wq[c];
-    if (glm::dot(xq[c] - p, n) < -1e-6 * h) continue;  // behind the receiver's tangent plane
+    // Behind the receiver's tangent plane, unless the corner's occluded direction points into the
+    // receiver's half-space (d . n >= 1/2, in float as the kernel computes it).
+    const glm::vec3 nf(n);
+    const float towards = g.d[m].x * nf.x + g.d[m].y * nf.y + g.d[m].z * nf.z;
+    if (glm::dot(xq[c] - p, n) < -1e-6 * h && !(towards >= 0.5f)) continue;
     frontW += wq[c], frontA += wq[c] * g.A[m], frontD += wq[c] * double(g.A[m]) * glm::dvec3(g.d[m]);
     facing |= wq[c] > 0 && g.A[m] > 0 && g.d[m] == glm::vec3(0);
   }

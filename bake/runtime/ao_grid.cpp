@@ -114,6 +114,7 @@ bool cornerSumsFor(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& y,
   // two multiply-adds; the order is fixed, so the result is the same for any thread count. A corner
   // left out (inside a third instance; behind the plane, for the plane sample) has weight 0.
   const float* P = F.packed.data();
+  const float nf[3] = {float(n[0]), float(n[1]), float(n[2])};
   // The x and y axes' four corner pairs first (l = b0 + 2 b1): weights, offsets along n, indices.
   double wXY[4], vXY[4], daXY[4];
   size_t offXY[4];
@@ -138,8 +139,11 @@ bool cornerSumsFor(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& y,
       if (o != 0 && o != self) w = v = 0.0f;  // inside a third instance
       allW += w, planeW += v;
     }
-    const float vf = daXY[l] + da[2][b2] >= F.tolerance ? v : 0.0f;
     const float* q = P + 8 * idx;
+    // Behind the plane, a corner still counts when its occluded direction points into the receiver's
+    // half-space (within 60 degrees of n): what it sees lies in front of the receiver.
+    const float towards = q[1] * nf[0] + q[2] * nf[1] + q[3] * nf[2];
+    const float vf = daXY[l] + da[2][b2] >= F.tolerance || towards >= 0.5f ? v : 0.0f;
     all = all + loadLanes<F4>(q) * w;
     front = front + loadLanes<F4>(q + 4) * vf;
     frontW += vf, frontA += vf * q[0];

@@ -68,7 +68,9 @@ struct AoGrid {
   // normal n (in this grid's block space). `plain` gets sample(p). `plane` gets the trilinear corners
   // taken at p + offset * n (offset in metres of block space, the point clamped into the box), with no
   // weight for the corners behind the receiver's tangent plane through p ((corner - p) . n < 0, with a
-  // tolerance of 1e-6 cell) and the others renormalized; A and A*d are interpolated with those weights
+  // tolerance of 1e-6 cell) whose occluded direction does not point into the receiver's half-space
+  // (d . n < 1/2; a corner behind with d . n >= 1/2 sees what lies in front of the receiver, e.g. a
+  // panel thinner than a cell whose other corners lie on its far side) and the others renormalized; A and A*d are interpolated with those weights
   // (so nearly empty corners do not steer the direction) and d is normalized. Corners behind the plane
   // carry the neighbour's occlusion of the half-space the receiver cannot see: blending them in draws
   // dark lines along flush seams and wall feet. Along an axis of one point a corner sits at p.

@@ -4,8 +4,8 @@
 //   q = inverse(T_j) * T_i * p               (composed in double precision: levels sit far from the origin)
 //   A_j, d_j = lookup of j's grid at q: `plain` is the thesis's trilinear lookup of A and d
 //              (AoGrid::sample); `plane` (default) also takes the tangent-plane-aware sample
-//              (AoGrid::samplePlane: no weight for the corners behind the receiver's tangent plane,
-//              A and A*d interpolated)
+//              (AoGrid::samplePlane: no weight for the corners behind the receiver's tangent plane
+//              unless their occluded direction points into its half-space, A and A*d interpolated)
 //   AO_j = T_clip(n_w . d_w, A_j)            (cone; n_w = normalize(inverse-transpose(T_i) n),
 //                                             d_w = normalize(linear(T_j) d_j)), or AO_j = A_j (simple);
 //          with `plane`, AO_j = min(AO_j(plane sample), AO_j(plain sample)): leaving out the corners
