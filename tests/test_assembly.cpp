@@ -443,6 +443,11 @@ TEST(Assembly, ManifestNamesNeighboursAndCounts) {
   EXPECT_EQ(m["lookup"], "plane");
   EXPECT_EQ(m["lookupOffset"], 0.0);
   EXPECT_TRUE(m["instances"][0].contains("facingLookups"));
+  uint64_t behind = 0;
+  for (const json& e : m["instances"]) behind += e.value("behindPlane", uint64_t(0));
+  EXPECT_TRUE(m["instances"][0].contains("behindPlane"));
+  EXPECT_EQ(m["totals"]["behindPlane"].get<uint64_t>(), behind);
+  EXPECT_LE(behind, m["totals"]["evaluations"].get<uint64_t>());
   ExrImage floorMap = readExr(k.dir / "out" / "floor.ao.exr");
   ASSERT_NE(floorMap.attribute("aobake:lookup"), nullptr);
   EXPECT_EQ(std::get<std::string>(floorMap.attribute("aobake:lookup")->value), "plane");

@@ -803,6 +803,29 @@ TEST(SamplePlane, NoCornerInFrontOnlyWithANegativeOffset) {
   EXPECT_TRUE(std::isfinite(plain.A) && std::isfinite(plain.d.x));
 }
 
+TEST(SamplePlane, BlockBoxIsTheGridBoxLessD) {
+  // The box the compositor tests a receiver's tangent plane against: the grid box less D on each side,
+  // never smaller than the block's (grown by a relative 1e-6), and none with an unbounded D or a box
+  // tighter than 2 D.
+  AoGrid g;
+  g.res = {4, 4, 4};
+  g.bounds.lo = glm::vec3(-2.9f, -1.0f, -1.1f), g.bounds.hi = glm::vec3(2.9f, 4.0f, 1.1f);
+  g.distance = 1.0f;
+  Box3 b;
+  ASSERT_TRUE(g.blockBox(b));
+  const glm::vec3 lo(-1.9f, 0.0f, -0.1f), hi(1.9f, 3.0f, 0.1f);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_LE(b.lo[a], lo[a]) << a;
+    EXPECT_GE(b.hi[a], hi[a]) << a;
+    EXPECT_NEAR(b.lo[a], lo[a], 1e-5) << a;
+    EXPECT_NEAR(b.hi[a], hi[a], 1e-5) << a;
+  }
+  g.distance = INFINITY;
+  EXPECT_FALSE(g.blockBox(b));
+  g.distance = 1.2f;  // the z extent (2.2) is less than 2 D
+  EXPECT_FALSE(g.blockBox(b));
+}
+
 TEST(SamplePlane, OutsideGivesNothing) {
   // (e) Outside the box: A = 0 and no direction in both samples, for sample() too.
   const AoGrid g = handGrid(layered);

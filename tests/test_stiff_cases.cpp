@@ -147,8 +147,11 @@ TEST(Stiff, TwoInstancesInTheSamePlace) {
 
 TEST(Stiff, ReceiverBehindAThinWall) {
   // A floor lies behind a wall (the wall's back face looks at nothing on the floor's side, the floor is in
-  // the wall's grid box but faces away from the occluded directions' cone): the directional variant casts
-  // little occlusion there, the simple one casts A.
+  // the wall's grid box but faces away from the occluded directions' cone). With plain lookups the
+  // directional variant casts little occlusion there, the simple one casts A. With plane lookups (the
+  // default) the wall's block box lies wholly behind the floor's tangent plane, so it casts nothing with
+  // either model: the floor keeps its own map, bit for bit (the simple model would cast A without that
+  // test; the cone is 0 there anyway, its cones lying below the floor's horizon).
   Pair p = bakePair("stiff-behind", 1.0f);
   // The floor stands upright behind the wall (normal -z), 0.3 m behind its back face.
   glm::dmat4 m = glm::translate(glm::dmat4(1.0), glm::dvec3(0, 2, -0.4)) *
@@ -157,10 +160,15 @@ TEST(Stiff, ReceiverBehindAThinWall) {
   std::memcpy(mv.data(), &m[0][0], 16 * 8);
   fs::path l = layout(p, "level.json", json::array({{{"name", "floor"}, {"block", "floor"}, {"matrix", mv}},
                                                     {{"name", "wall"}, {"block", "wall"}}}));
-  assembleLevel(l, p.dir / "dir", {});
-  AssembleOptions simple;
-  simple.model = OcclusionModel::Simple;
-  assembleLevel(l, p.dir / "simple", simple);
+  AssembleOptions plainDir, plainSimple;
+  plainDir.lookup = plainSimple.lookup = GridLookup::Plain;
+  plainSimple.model = OcclusionModel::Simple;
+  assembleLevel(l, p.dir / "dir", plainDir);
+  assembleLevel(l, p.dir / "simple", plainSimple);
+  assembleLevel(l, p.dir / "plane", {});
+  AssembleOptions planeSimple;
+  planeSimple.model = OcclusionModel::Simple;
+  assembleLevel(l, p.dir / "plane-simple", planeSimple);
   referenceLevel(l, p.dir / "ref", {});
   auto mean = [](const std::vector<float>& v) {
     double s = 0;
@@ -173,6 +181,12 @@ TEST(Stiff, ReceiverBehindAThinWall) {
   EXPECT_GT(r, 0.99);                            // the floor faces away from the wall: nothing occludes it
   EXPECT_LT(std::fabs(d - r), std::fabs(s - r));  // the direction keeps the wall's shadow on its own side
   EXPECT_GT(d, 0.9);
+  const std::vector<float> self = readExr(p.dir / "baked" / "floor.ao.exr").planes[0];
+  for (const char* dir : {"plane", "plane-simple"}) {
+    const std::vector<float> plane = instanceMap(p.dir / dir, "floor");
+    ASSERT_EQ(plane.size(), self.size()) << dir;
+    EXPECT_EQ(plane, self) << dir;
+  }
 }
 
 // Non-uniform scale stretches a grid, and the solid-angle fractions it stores are then only approximately

@@ -183,6 +183,38 @@ TEST(Tclip, ClosedFormMatchesQuadrature)
     EXPECT_LT(worst, 1e-15);
 }
 
+TEST(Tclip, FastFormMatchesLibmForm)
+{
+    // tclipFast (polynomial atan2, the compositor's) against tclip (libm's atan2): a dense sweep of the
+    // band and the rest, the band edges, narrow cones, A near 1/2 and the complement, NaN and clamps.
+    double worst = 0.0, worstC = 0.0, worstA = 0.0;
+    int count = 0;
+    auto check = [&](double c, double A) {
+        const double e = std::fabs(tclipFast(c, A) - tclip(c, A));
+        ++count;
+        if (e > worst) worst = e, worstC = c, worstA = A;
+    };
+    for (int j = 0; j <= 2000; ++j) {
+        for (int i = 0; i <= 2000; ++i) check(-1.0 + 2.0 * i / 2000, double(j) / 2000);
+    }
+    for (double A : sweepA(40)) {
+        for (double c : sweepC(A, 80)) check(c, A), check(c, 1.0 - A);
+    }
+    for (double A : {1e-15, 1e-12, 1e-9, 1e-6, 0.5 - 1e-12, 0.5, 0.5 + 1e-12}) {
+        const double sa = sinAlpha(std::min(A, 1.0 - A));
+        for (double f : {-1.0, -0.999999, -0.5, 0.0, 0.5, 0.999999, 1.0}) check(f * sa, A), check(-f * sa, A);
+    }
+    std::printf("fast vs libm form: %d points, max |difference| = %.3g at c = %.17g, A = %.17g\n", count, worst,
+                worstC, worstA);
+    EXPECT_LT(worst, 2e-12);  // measured 3.4e-13
+    EXPECT_EQ(tclipFast(std::numeric_limits<double>::quiet_NaN(), 0.3), 0.0);
+    EXPECT_EQ(tclipFast(0.3, std::numeric_limits<double>::quiet_NaN()), 0.0);
+    EXPECT_EQ(tclipFast(2.0, 0.3), tclip(1.0, 0.3));
+    EXPECT_EQ(tclipFast(0.2, 1.5), 1.0);
+    EXPECT_EQ(tclipFast(0.2, -0.5), 0.0);
+    EXPECT_NEAR(tclipFast(0.0, 0.5), 0.5, 1e-12);
+}
+
 TEST(Tclip, SmallConesKeepRelativePrecision)
 {
     // In the band of a narrow cone T ~ sin^3 alpha while the textbook form's terms are ~ sin alpha: it

@@ -422,7 +422,8 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
       e["map"] = relativePathString(B.aoExr, outDir);
       e["mapPng"] = relativePathString(B.aoPng, outDir);
     }
-    if (opt.lookup == GridLookup::Plane) e["facingLookups"] = r.facingLookups, e["planeFallbacks"] = r.planeFallbacks;
+    if (opt.lookup == GridLookup::Plane)
+      e["facingLookups"] = r.facingLookups, e["planeFallbacks"] = r.planeFallbacks, e["behindPlane"] = r.behindPlane;
     place(r.instance, e);
     evaluations += r.evaluations;
   }, progress);
@@ -466,13 +467,14 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
   }
 
   json instances = json::array();
-  uint64_t fallbacks = 0, facing = 0;
+  uint64_t fallbacks = 0, facing = 0, behind = 0;
   size_t written = 0, changed = 0;
   for (json& e : entries) {
     written += e["written"].get<bool>();
     changed += e["changedTexels"].get<size_t>();
     facing += e.value("facingLookups", uint64_t(0));
     fallbacks += e.value("planeFallbacks", uint64_t(0));
+    behind += e.value("behindPlane", uint64_t(0));
     instances.push_back(std::move(e));
   }
 
@@ -504,6 +506,7 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
                  {"evaluations", evaluations},
                  {"facingLookups", facing},
                  {"planeFallbacks", fallbacks},
+                 {"behindPlane", behind},
                  {"blocksRead", nBlocks}};
   m["compositeSeconds"] = computeSeconds;
   m["writeSeconds"] = writeSeconds;

@@ -195,6 +195,18 @@ GridFrame::GridFrame(const AoGrid& g) {
   }
 }
 
+bool AoGrid::blockBox(Box3& b) const {
+  if (!std::isfinite(distance) || !(distance >= 0.0f)) return false;
+  // Grown back by a relative 1e-6 against the rounding of the float box: never smaller than the block's.
+  for (int a = 0; a < 3; ++a) {
+    const float slack = 1e-6f * (distance + std::max(std::fabs(bounds.lo[a]), std::fabs(bounds.hi[a])));
+    const float lo = bounds.lo[a] + distance - slack, hi = bounds.hi[a] - distance + slack;
+    if (!(lo <= hi)) return false;
+    b.lo[a] = lo, b.hi[a] = hi;
+  }
+  return true;
+}
+
 double AoGrid::minSpacing() const {
   double h = 0.0;
   for (int a = 0; a < 3; ++a)

@@ -97,6 +97,10 @@ struct AoGrid {
   // suits one-off lookups; callers that look up often make the frame once and pass it here.
   PlaneLookup samplePlane(const GridFrame& frame, const glm::dvec3& p, const glm::dvec3& n, double offset,
                           GridSample& plane, GridSample& plain, const uint8_t* owner = nullptr, uint8_t self = 0) const;
+  // The block's box, where its geometry lies: the grid box shrunk by the ray distance D on every side
+  // (DESIGN.md 3.4 grows the block's box by D), grown by a relative 1e-6 against rounding. False (b unset) with an unbounded D (the margin is not
+  // recorded) or when the box would be empty.
+  bool blockBox(Box3& b) const;
   // The smallest spacing between grid points along an axis with more than one point (metres of block
   // space; 0 when every axis has one point).
   double minSpacing() const;

@@ -61,6 +61,7 @@ struct Neighbour {
                             // per sample; 0 otherwise (non-uniform scale or shear)
   glm::dmat3 normalInJ;     // with s > 0: linear(T_j)^T / s * normalToWorld, so n_w in j's block space is
                             // normalInJ * n / |normalToWorld * n| for the receiver's block-space normal n
+  glm::dvec3 solidCentre, solidHalf;  // AoGrid::blockBox(): j's geometry lies in it (half extents < 0: unknown)
 };
 
 // Whether a block-space box, placed by m, can overlap `bounds` (conservative: the box's centre and
@@ -281,7 +282,13 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
         nbs.push_back({j, g, frames[size_t(other.block)], rel, glm::inverseTranspose(glm::dmat3(rel)), glm::dmat3(other.transform),
                        opt.lookupOffset * g->minSpacing(), owners[j].slot.empty() ? nullptr : owners[j].slot.data(),
                        owners[j].slotOf(uint32_t(i)), sim,
-                       sim > 0 ? glm::transpose(glm::dmat3(other.transform)) / sim * normalToWorld : glm::dmat3(0.0)});
+                       sim > 0 ? glm::transpose(glm::dmat3(other.transform)) / sim * normalToWorld : glm::dmat3(0.0),
+                       glm::dvec3(0.0), glm::dvec3(-1.0)});
+        Box3 solid;
+        if (g->blockBox(solid)) {
+          nbs.back().solidCentre = 0.5 * (glm::dvec3(solid.lo) + glm::dvec3(solid.hi));
+          nbs.back().solidHalf = 0.5 * (glm::dvec3(solid.hi) - glm::dvec3(solid.lo));
+        }
       }
     // Tiles of kTile x kTile texels: each is looked up in the neighbours whose grid box its texels can
     // reach (most texel-neighbour pairs of a level lie outside the neighbour's box). The tiles with
@@ -291,7 +298,8 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
     std::vector<uint32_t> work;  // tiles with a surface texel
     for (size_t tile = 0; tile < tiles.size() && !nbs.empty(); ++tile)
       if (!tiles[tile].empty()) work.push_back(uint32_t(tile));
-    std::vector<uint64_t> tileEvaluations(work.size(), 0), tileFallbacks(work.size(), 0), tileFacing(work.size(), 0);
+    std::vector<uint64_t> tileEvaluations(work.size(), 0), tileFallbacks(work.size(), 0), tileFacing(work.size(), 0),
+        tileBehind(work.size(), 0);
     std::vector<uint8_t> reachedBy(work.size() * nbs.size(), 0);
     parallelFor(opt.parallel, work.size(), 1, [&](size_t workBegin, size_t workEnd) {
       std::vector<uint32_t> active;  // the tile's neighbours (indices into nbs)
@@ -302,7 +310,7 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
         for (size_t k = 0; k < nbs.size(); ++k)
           if (mayReach(tiles[work[w]], nbs[k].toNeighbour, nbs[k].grid->bounds)) active.push_back(uint32_t(k));
         if (active.empty()) continue;
-        uint64_t evals = 0, fallbacks = 0, facing = 0;
+        uint64_t evals = 0, fallbacks = 0, facing = 0, behind = 0;
         // The tile's surface texels, then the neighbours one at a time over all of them: each texel's
         // product still runs over its neighbours in index order, with one neighbour's constants at hand.
         texels.clear();
@@ -337,7 +345,7 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
             auto occlusion = [&](float A, double c) -> double {
               if (!(A > 0.0f)) return 0.0;
               if (!cone) return A;
-              return opt.tclipTable ? tclipTableBilinear(*opt.tclipTable, opt.tclipSize, c, A) : tclip(c, A);
+              return opt.tclipTable ? tclipTableBilinear(*opt.tclipTable, opt.tclipSize, c, A) : tclipFast(c, A);
             };
             GridSample plain;
             double ao;
@@ -351,6 +359,13 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
                 nj = nb.normalToNeighbour * T.n;
                 const double njl = glm::length(nj);
                 nj = njl > 0 ? nj / njl : glm::dvec3(0.0);
+              }
+              // j's geometry wholly behind the receiver's tangent plane (or in it) occludes nothing of its
+              // hemisphere: AO_j = 0 exactly, without a lookup (the largest (x - q) . n over j's block box).
+              if (nb.solidHalf.x >= 0.0 &&
+                  glm::dot(nb.solidCentre - q, nj) + glm::dot(nb.solidHalf, glm::abs(nj)) <= 0.0) {
+                ++evals, ++behind;
+                continue;
               }
               GridSample plane;
               const PlaneLookup how = nb.grid->samplePlane(*nb.frame, q, nj, nb.offset, plane, plain, nb.owner, nb.self);
@@ -389,7 +404,7 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
           }
         }
         for (const TileTexel& T : texels) out.visibility[T.t] = float(T.v);
-        tileEvaluations[w] = evals, tileFallbacks[w] = fallbacks, tileFacing[w] = facing;
+        tileEvaluations[w] = evals, tileFallbacks[w] = fallbacks, tileFacing[w] = facing, tileBehind[w] = behind;
       }
       tracker.add(workEnd - workBegin);
     });
@@ -399,6 +414,7 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
       out.evaluations += tileEvaluations[w];
       out.planeFallbacks += tileFallbacks[w];
       out.facingLookups += tileFacing[w];
+      out.behindPlane += tileBehind[w];
       for (size_t k = 0; k < nbs.size(); ++k) reached[k] |= reachedBy[w * nbs.size() + k];
     }
     for (size_t k = 0; k < nbs.size(); ++k)

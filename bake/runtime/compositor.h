@@ -12,7 +12,8 @@
 //          behind the plane may only remove occlusion (the half-space the receiver cannot see), never
 //          add the bias of extrapolating from the corners in front; where the receiver faces the
 //          neighbour's solid nearer than one grid cell (a corner in front is an interior point) the
-//          plain sample alone (samplePlane's Facing case)
+//          plain sample alone (samplePlane's Facing case); and where j's block box (AoGrid::blockBox)
+//          lies wholly behind the receiver's tangent plane, AO_j = 0 without a lookup
 //   V_new = V_self * prod_j (1 - AO_j)        (exact only for independent occluders)
 // Candidates come from an AABB tree over the instances' world grid boxes, so the cost grows with
 // texels x nearby neighbours, not with instances squared. Texels run in parallel (the caller's ParallelFor hook, or TBB); every texel's
@@ -82,6 +83,8 @@ struct InstanceComposite {
   float minV = 1.0f;               // over covered texels
   uint64_t evaluations = 0;        // texel-neighbour evaluations (texel inside a neighbour's grid box)
   uint64_t facingLookups = 0;      // plane lookups in the Facing case (plain sample used)
+  uint64_t behindPlane = 0;        // evaluations (plane lookup) with the neighbour's block box wholly behind
+                                   // the receiver's tangent plane: AO_j = 0 without a lookup
   uint64_t planeFallbacks = 0;     // plane lookups with no corner in front of the plane (plain sample used)
   // With CompositeOptions::diagnostics, per texel (W*H, counts saturate at 255): the neighbours whose
   // lookup was in the Facing case (the receiver within one grid cell of that neighbour's solid), and the

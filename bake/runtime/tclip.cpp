@@ -43,7 +43,8 @@ double atanMinusIdentitySmall(double u)
 // relative precision at the band edges. For a narrow cone atan2(r, ca) and ca r nearly cancel (both
 // ~ sin alpha, their difference ~ sin^3 alpha), so there, with u = r/ca = tan of the angle
 // atan2(r, ca):  atan(u) - ca^2 u = (atan(u) - u) + s2 u  (ca^2 = 1 - s2), and atan(u) - u goes by series.
-double tclipCap(double c, double A)
+template <class Atan2>
+double tclipCap(double c, double A, Atan2 atan2)
 {
     if (A <= 0.0) {
         return 0.0;
@@ -63,10 +64,56 @@ double tclipCap(double c, double A)
         const double u = r / ca;
         edge = atanMinusIdentitySmall(u) + s2 * u;
     } else {
-        edge = std::atan2(r, ca) - ca * r;
+        edge = atan2(r, ca) - ca * r;
     }
-    const double t = (c * s2 * std::atan2(r, -ca * c) + edge) / kPi;
+    const double t = (c * s2 * atan2(r, -ca * c) + edge) / kPi;
     return std::clamp(t, 0.0, 1.0);
+}
+
+double libmAtan2(double y, double x) { return std::atan2(y, x); }
+
+// atan2(y, x) for y >= 0 (the only case T_clip needs: r >= 0), within 7e-13 of std::atan2: the ratio
+// min/max of |x| and y in [0, 1], atan there as t * g(t^2) with g a degree-13 polynomial (a least-squares
+// fit at Chebyshev nodes of atan(sqrt(s))/sqrt(s) on [0, 1]; largest error over a 200,001-point sweep
+// 6.4e-13), then the octant. One division and 13 multiply-adds instead of libm's general path.
+double polyAtan2(double y, double x)
+{
+    static constexpr double kG[14] = {0.99999999998112021,  -0.33333333059425813, 0.19999988166852972,
+                                      -0.14285474143434204, 0.11108327865218073,  -0.09070399712793048,
+                                      0.075895964283350992, -0.063010242033995856, 0.04926103839393943,
+                                      -0.033743708274563633, 0.018612229876980767, -0.0074928360299366939,
+                                      0.0019146843520008294, -0.00023005831609977827};
+    const double ax = std::fabs(x);
+    const double mx = std::max(y, ax), mn = std::min(y, ax);
+    if (!(mx > 0.0)) {
+        return 0.0;
+    }
+    const double t = mn / mx, t2 = t * t;
+    double g = kG[13];
+    for (int k = 12; k >= 0; --k) {
+        g = g * t2 + kG[k];
+    }
+    double a = t * g;
+    if (y > ax) {
+        a = 0.5 * kPi - a;
+    }
+    return x < 0.0 ? kPi - a : a;
+}
+
+template <class Atan2>
+double tclipWith(double c, double A, Atan2 atan2)
+{
+    if (std::isnan(c) || std::isnan(A)) {
+        return 0.0;
+    }
+    c = std::clamp(c, -1.0, 1.0);
+    A = std::clamp(A, 0.0, 1.0);
+    if (A > 0.5) {
+        // The occluded set's complement is the cone about -d with A' = 1 - A (exact in floating point
+        // for A in [1/2, 1]); the whole hemisphere integrates to 1. The cap form needs alpha <= pi/2.
+        return std::clamp(1.0 - tclipCap(-c, 1.0 - A, atan2), 0.0, 1.0);
+    }
+    return tclipCap(c, A, atan2);
 }
 
 void checkTableSize(int size, const char* who)
@@ -84,20 +131,9 @@ double tableA(int j, int size) { return static_cast<double>(j) / (size - 1); }
 
 }  // namespace
 
-double tclip(double c, double A)
-{
-    if (std::isnan(c) || std::isnan(A)) {
-        return 0.0;
-    }
-    c = std::clamp(c, -1.0, 1.0);
-    A = std::clamp(A, 0.0, 1.0);
-    if (A > 0.5) {
-        // The occluded set's complement is the cone about -d with A' = 1 - A (exact in floating point
-        // for A in [1/2, 1]); the whole hemisphere integrates to 1. The cap form needs alpha <= pi/2.
-        return std::clamp(1.0 - tclipCap(-c, 1.0 - A), 0.0, 1.0);
-    }
-    return tclipCap(c, A);
-}
+double tclip(double c, double A) { return tclipWith(c, A, libmAtan2); }
+
+double tclipFast(double c, double A) { return tclipWith(c, A, polyAtan2); }
 
 float tclipf(float c, float A)
 {
