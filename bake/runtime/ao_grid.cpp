@@ -116,11 +116,13 @@ bool cornerSumsFor(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& y,
   const float* P = F.packed.data();
   const float nf[3] = {float(n[0]), float(n[1]), float(n[2])};
   // The x and y axes' four corner pairs first (l = b0 + 2 b1): weights, offsets along n, indices.
-  double wXY[4], vXY[4], daXY[4];
+  // The weights go to float here (the z axis's too), so each corner's is one float product.
+  float wXY[4], vXY[4], wZ[2] = {float(wx[2][0]), float(wx[2][1])}, vZ[2] = {float(wy[2][0]), float(wy[2][1])};
+  double daXY[4];
   size_t offXY[4];
   for (int l = 0; l < 4; ++l) {
     const int b0 = l & 1, b1 = l >> 1;
-    wXY[l] = wx[0][b0] * wx[1][b1], vXY[l] = kSame ? wXY[l] : wy[0][b0] * wy[1][b1];
+    wXY[l] = float(wx[0][b0] * wx[1][b1]), vXY[l] = kSame ? wXY[l] : float(wy[0][b0] * wy[1][b1]);
     daXY[l] = da[0][b0] + da[1][b1], offXY[l] = off[0][b0] + off[1][b1];
   }
   F4 all{}, front{};
@@ -133,7 +135,7 @@ bool cornerSumsFor(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& y,
   for (int k = 0; k < 8; ++k) {
     const int l = k & 3, b2 = k >> 2;
     const size_t idx = offXY[l] + off[2][b2];
-    float w = float(wXY[l] * wx[2][b2]), v = kSame ? w : float(vXY[l] * wy[2][b2]);
+    float w = wXY[l] * wZ[b2], v = kSame ? w : vXY[l] * vZ[b2];
     if constexpr (kOwner) {
       const uint8_t o = owner[idx];
       if (o != 0 && o != self) w = v = 0.0f;  // inside a third instance
@@ -142,8 +144,11 @@ bool cornerSumsFor(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& y,
     const float* q = P + 8 * idx;
     // Behind the plane, a corner still counts when its occluded direction points into the receiver's
     // half-space (within 60 degrees of n): what it sees lies in front of the receiver.
-    const float towards = q[1] * nf[0] + q[2] * nf[1] + q[3] * nf[2];
-    const float vf = daXY[l] + da[2][b2] >= F.tolerance || towards >= 0.5f ? v : 0.0f;
+    float vf = v;
+    if (__builtin_expect(!(daXY[l] + da[2][b2] >= F.tolerance), 0)) {
+      const float towards = q[1] * nf[0] + q[2] * nf[1] + q[3] * nf[2];
+      if (!(towards >= 0.5f)) vf = 0.0f;
+    }
     all = all + loadLanes<F4>(q) * w;
     front = front + loadLanes<F4>(q + 4) * vf;
     frontW += vf, frontA += vf * q[0];

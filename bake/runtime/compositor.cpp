@@ -362,6 +362,11 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
               }
               // j's geometry wholly behind the receiver's tangent plane (or in it) occludes nothing of its
               // hemisphere: AO_j = 0 exactly, without a lookup (the largest (x - q) . n over j's block box).
+              // Counted as an evaluation only inside j's grid box, as a lookup would be.
+              const GridFrame& F = *nb.frame;
+              if (!(q.x >= F.lo[0] && q.x <= F.hi[0] && q.y >= F.lo[1] && q.y <= F.hi[1] && q.z >= F.lo[2] &&
+                    q.z <= F.hi[2]))
+                continue;
               if (nb.solidHalf.x >= 0.0 &&
                   glm::dot(nb.solidCentre - q, nj) + glm::dot(nb.solidHalf, glm::abs(nj)) <= 0.0) {
                 ++evals, ++behind;

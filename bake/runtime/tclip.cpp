@@ -66,7 +66,7 @@ double tclipCap(double c, double A, Atan2 atan2)
     } else {
         edge = atan2(r, ca) - ca * r;
     }
-    const double t = (c * s2 * atan2(r, -ca * c) + edge) / kPi;
+    const double t = (c * s2 * atan2(r, -ca * c) + edge) * (1.0 / kPi);
     return std::clamp(t, 0.0, 1.0);
 }
 
