@@ -1014,7 +1014,7 @@ PlaneLookup planeByDefinition(const AoGrid& g, const glm::dvec3& p, const glm::d
 TEST(SamplePlane, PackedKernelMatchesItsDefinition) {
   // Random grids (some interior points, some points owned by other instances), random receivers and
   // normals, with and without an offset: the lookup (GridFrame's packed points, float lanes) agrees with
-  // the definition in double, case for case, to float rounding (measured: A within 1.8e-7, d within 1e-6;
+  // the definition in double, case for case, to float rounding (measured: A within 2.4e-7, d within 1e-6;
   // bounds 5e-7, a few float ulps of the 8-term sums, and 1e-5 for the normalized direction, whose
   // error grows as the corners' directions cancel).
   std::mt19937 rng(7);
