@@ -145,7 +145,7 @@ bool cornerSumsFor(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& y,
     // Behind the plane, a corner still counts when its occluded direction points into the receiver's
     // half-space (within 60 degrees of n): what it sees lies in front of the receiver.
     float vf = v;
-    if (__builtin_expect(!(daXY[l] + da[2][b2] >= F.tolerance), 0)) {
+    if (!(daXY[l] + da[2][b2] >= F.tolerance)) {
       const float towards = q[1] * nf[0] + q[2] * nf[1] + q[3] * nf[2];
       if (!(towards >= 0.5f)) vf = 0.0f;
     }

@@ -70,8 +70,9 @@ struct AoGrid {
   // weight for the corners behind the receiver's tangent plane through p ((corner - p) . n < 0, with a
   // tolerance of 1e-6 cell) whose occluded direction does not point into the receiver's half-space
   // (d . n < 1/2; a corner behind with d . n >= 1/2 sees what lies in front of the receiver, e.g. a
-  // panel thinner than a cell whose other corners lie on its far side) and the others renormalized; A and A*d are interpolated with those weights
-  // (so nearly empty corners do not steer the direction) and d is normalized. Corners behind the plane
+  // panel thinner than a cell whose other corners lie on its far side) and the others renormalized; A
+  // and A*d are interpolated with those weights (so nearly empty corners do not steer the direction)
+  // and d is normalized. Corners behind the plane
   // carry the neighbour's occlusion of the half-space the receiver cannot see: blending them in draws
   // dark lines along flush seams and wall feet. Along an axis of one point a corner sits at p.
   // `owner` (optional, one byte per grid point): 0 where the point lies in no other instance's solid,
@@ -98,8 +99,8 @@ struct AoGrid {
   PlaneLookup samplePlane(const GridFrame& frame, const glm::dvec3& p, const glm::dvec3& n, double offset,
                           GridSample& plane, GridSample& plain, const uint8_t* owner = nullptr, uint8_t self = 0) const;
   // The block's box, where its geometry lies: the grid box shrunk by the ray distance D on every side
-  // (DESIGN.md 3.4 grows the block's box by D), grown by a relative 1e-6 against rounding. False (b unset) with an unbounded D (the margin is not
-  // recorded) or when the box would be empty.
+  // (DESIGN.md 3.4 grows the block's box by D), grown by a relative 1e-6 against rounding. False (b
+  // unset) with an unbounded D (the margin is not recorded) or when the box would be empty.
   bool blockBox(Box3& b) const;
   // The smallest spacing between grid points along an axis with more than one point (metres of block
   // space; 0 when every axis has one point).
