@@ -206,7 +206,9 @@ TEST(Tclip, FastFormMatchesLibmForm)
     }
     std::printf("fast vs libm form: %d points, max |difference| = %.3g at c = %.17g, A = %.17g\n", count, worst,
                 worstC, worstA);
-    EXPECT_LT(worst, 2e-12);  // measured 3.4e-13
+    // Two arc tangents within 6.4e-13 each (the fit's error), weighted by at most (1 + c s2)/pi < 0.64,
+    // plus rounding: 1e-12. Measured 3.4e-13.
+    EXPECT_LT(worst, 1e-12);
     EXPECT_EQ(tclipFast(std::numeric_limits<double>::quiet_NaN(), 0.3), 0.0);
     EXPECT_EQ(tclipFast(0.3, std::numeric_limits<double>::quiet_NaN()), 0.0);
     EXPECT_EQ(tclipFast(2.0, 0.3), tclip(1.0, 0.3));

@@ -112,7 +112,8 @@ bool cornerSumsFor(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& y,
   // receiver's tangent plane runs in double (exact to the tolerance), its weights and sums in float: the
   // lanes of one vector hold A and d (or A d and the interior flag) of a packed point, so a corner is
   // two multiply-adds; the order is fixed, so the result is the same for any thread count. A corner
-  // left out (inside a third instance; behind the plane, for the plane sample) has weight 0.
+  // left out (inside a third instance; behind the plane, for the plane sample, unless its direction
+  // points towards the receiver) has weight 0.
   const float* P = F.packed.data();
   const float nf[3] = {float(n[0]), float(n[1]), float(n[2])};
   // The x and y axes' four corner pairs first (l = b0 + 2 b1): weights, offsets along n, indices.
@@ -189,6 +190,12 @@ GridFrame::GridFrame(const AoGrid& g) {
     if (multi[a]) hmin = hmin == 0.0 ? h[a] : std::min(hmin, h[a]);
   }
   tolerance = -1e-6 * hmin;
+  Box3 box;
+  hasBlockBox = g.blockBox(box);
+  for (int a = 0; a < 3; ++a) {
+    blockCentre[a] = hasBlockBox ? 0.5 * (double(box.lo[a]) + double(box.hi[a])) : 0.0;
+    blockHalf[a] = hasBlockBox ? 0.5 * (double(box.hi[a]) - double(box.lo[a])) : 0.0;
+  }
   packed.resize(8 * g.points());
   for (size_t i = 0; i < g.points(); ++i) {
     const float A = g.A[i];

@@ -42,6 +42,9 @@ struct GridFrame {
   size_t stride[3];     // index step along each axis
   bool multi[3];        // the axis has more than one point and an extent
   double tolerance;     // -1e-6 of the smallest spacing: how far behind the plane a corner still counts
+  // AoGrid::blockBox() as centre and half extents (block space); hasBlockBox false when it has none.
+  bool hasBlockBox;
+  double blockCentre[3], blockHalf[3];
 };
 
 struct AoGrid {

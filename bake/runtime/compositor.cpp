@@ -61,7 +61,6 @@ struct Neighbour {
                             // per sample; 0 otherwise (non-uniform scale or shear)
   glm::dmat3 normalInJ;     // with s > 0: linear(T_j)^T / s * normalToWorld, so n_w in j's block space is
                             // normalInJ * n / |normalToWorld * n| for the receiver's block-space normal n
-  glm::dvec3 solidCentre, solidHalf;  // AoGrid::blockBox(): j's geometry lies in it (half extents < 0: unknown)
 };
 
 // Whether a block-space box, placed by m, can overlap `bounds` (conservative: the box's centre and
@@ -282,13 +281,7 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
         nbs.push_back({j, g, frames[size_t(other.block)], rel, glm::inverseTranspose(glm::dmat3(rel)), glm::dmat3(other.transform),
                        opt.lookupOffset * g->minSpacing(), owners[j].slot.empty() ? nullptr : owners[j].slot.data(),
                        owners[j].slotOf(uint32_t(i)), sim,
-                       sim > 0 ? glm::transpose(glm::dmat3(other.transform)) / sim * normalToWorld : glm::dmat3(0.0),
-                       glm::dvec3(0.0), glm::dvec3(-1.0)});
-        Box3 solid;
-        if (g->blockBox(solid)) {
-          nbs.back().solidCentre = 0.5 * (glm::dvec3(solid.lo) + glm::dvec3(solid.hi));
-          nbs.back().solidHalf = 0.5 * (glm::dvec3(solid.hi) - glm::dvec3(solid.lo));
-        }
+                       sim > 0 ? glm::transpose(glm::dmat3(other.transform)) / sim * normalToWorld : glm::dmat3(0.0)});
       }
     // Tiles of kTile x kTile texels: each is looked up in the neighbours whose grid box its texels can
     // reach (most texel-neighbour pairs of a level lie outside the neighbour's box). The tiles with
@@ -367,8 +360,10 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
               if (!(q.x >= F.lo[0] && q.x <= F.hi[0] && q.y >= F.lo[1] && q.y <= F.hi[1] && q.z >= F.lo[2] &&
                     q.z <= F.hi[2]))
                 continue;
-              if (nb.solidHalf.x >= 0.0 &&
-                  glm::dot(nb.solidCentre - q, nj) + glm::dot(nb.solidHalf, glm::abs(nj)) <= 0.0) {
+              if (F.hasBlockBox &&
+                  (F.blockCentre[0] - q.x) * nj.x + (F.blockCentre[1] - q.y) * nj.y + (F.blockCentre[2] - q.z) * nj.z +
+                          F.blockHalf[0] * std::fabs(nj.x) + F.blockHalf[1] * std::fabs(nj.y) + F.blockHalf[2] * std::fabs(nj.z) <=
+                      0.0) {
                 ++evals, ++behind;
                 continue;
               }

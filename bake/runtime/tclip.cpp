@@ -75,7 +75,8 @@ double libmAtan2(double y, double x) { return std::atan2(y, x); }
 // atan2(y, x) for y >= 0 (the only case T_clip needs: r >= 0), within 7e-13 of std::atan2: the ratio
 // min/max of |x| and y in [0, 1], atan there as t * g(t^2) with g a degree-13 polynomial (a least-squares
 // fit at Chebyshev nodes of atan(sqrt(s))/sqrt(s) on [0, 1] by scripts/fit_atan_polynomial.py, which
-// prints these coefficients; largest error over a 200,001-point sweep 6.4e-13), then the octant. One division and 13 multiply-adds instead of libm's general path.
+// prints these coefficients; largest error over a 200,001-point sweep 6.4e-13), then the octant. One
+// division and 13 multiply-adds instead of libm's general path.
 double polyAtan2(double y, double x)
 {
     static constexpr double kG[14] = {0.99999999998112021,  -0.33333333059425813, 0.19999988166852972,

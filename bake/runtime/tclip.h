@@ -32,7 +32,7 @@ namespace aobake {
 // and in [0, 1].
 double tclip(double c, double A);
 
-// The same closed form with a polynomial atan2 in place of libm's (within 7e-13 of it): within 2e-12 of
+// The same closed form with a polynomial atan2 in place of libm's (within 7e-13 of it): within 1e-12 of
 // tclip() everywhere (Tclip.FastFormMatchesLibmForm measures 3.4e-13 over 4 million points), with fewer
 // instructions; what the compositor evaluates (the maps it writes are float: 6e-8 steps near 1).
 double tclipFast(double c, double A);
