@@ -165,6 +165,14 @@ bool cornerSumsFor(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& y,
   return true;
 }
 
+// A sum of corner directions made unit, in float (the sums were made in float), or 0 when it is
+// shorter than 1e-12.
+glm::vec3 unitOrZero(const glm::dvec3& sum) {
+  const glm::vec3 v(sum);
+  const float l2 = glm::dot(v, v);
+  return l2 > 1e-24f ? v * (1.0f / std::sqrt(l2)) : glm::vec3(0.0f);
+}
+
 bool cornerSums(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& y, const glm::dvec3& p,
                 const glm::dvec3& n, const uint8_t* owner, uint8_t self, CornerSums& s) {
   const bool same = x == y;
@@ -275,13 +283,11 @@ PlaneLookup AoGrid::samplePlane(const GridFrame& F, const glm::dvec3& p, const g
   }
   if (owner && (!(at.allW > 0.0) || !(atQ->planeW > 0.0))) return samplePlane(F, p, n, offset, plane, plain);
   plain.A = float(owner ? at.allA / at.allW : at.allA);
-  double len = glm::length(at.allD);
-  if (hasDirection && len > 1e-12) plain.d = glm::vec3(at.allD * (1.0 / len));
+  if (hasDirection) plain.d = unitOrZero(at.allD);
   if (atQ->facing) return PlaneLookup::Facing;
   if (!(atQ->frontW > 0.0)) return PlaneLookup::NoCornerInFront;
   plane.A = float(atQ->frontA / atQ->frontW);
-  len = glm::length(atQ->frontD);
-  if (hasDirection && len > 1e-12) plane.d = glm::vec3(atQ->frontD * (1.0 / len));
+  if (hasDirection) plane.d = unitOrZero(atQ->frontD);
   return PlaneLookup::Plane;
 }
 

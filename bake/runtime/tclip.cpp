@@ -19,14 +19,12 @@ constexpr double kPi = std::numbers::pi;
 // Taylor series -u^3/3 + u^5/5 - ..., nine terms, so the first term left out is below 1e-17 relative.
 double atanMinusIdentitySmall(double u)
 {
-    static constexpr double kInverse[10] = {0.0, 1.0 / 3, 1.0 / 5, 1.0 / 7, 1.0 / 9, 1.0 / 11,
-                                            1.0 / 13, 1.0 / 15, 1.0 / 17, 1.0 / 19};
-    const double u2 = u * u;
-    double sum = 0.0;
-    for (int k = 9; k >= 1; --k) {
-        sum = kInverse[k] - u2 * sum;  // Horner in u^2 of 1/3 - u^2/5 + u^4/7 - ...
-    }
-    return -u * u2 * sum;
+    // 1/3 - v/5 + v^2/7 - ... + v^8/19 in v = u^2, by Estrin's scheme (see polyAtan2).
+    static constexpr double kC[9] = {1.0 / 3, -1.0 / 5, 1.0 / 7, -1.0 / 9, 1.0 / 11, -1.0 / 13, 1.0 / 15, -1.0 / 17, 1.0 / 19};
+    const double v = u * u, v2 = v * v, v4 = v2 * v2, v8 = v4 * v4;
+    const double p0 = kC[0] + kC[1] * v, p1 = kC[2] + kC[3] * v, p2 = kC[4] + kC[5] * v, p3 = kC[6] + kC[7] * v;
+    const double sum = ((p0 + p1 * v2) + (p2 + p3 * v2) * v4) + kC[8] * v8;
+    return -u * v * sum;
 }
 
 // T_clip for a cone no wider than a hemisphere (0 <= A <= 1/2), c in [-1, 1].
@@ -89,11 +87,14 @@ double polyAtan2(double y, double x)
     if (!(mx > 0.0)) {
         return 0.0;
     }
-    const double t = mn / mx, t2 = t * t;
-    double g = kG[13];
-    for (int k = 12; k >= 0; --k) {
-        g = g * t2 + kG[k];
-    }
+    const double t = mn / mx, s = t * t;
+    // Estrin's scheme: the same polynomial in a tree of depth 4 instead of a chain of 13 multiply-adds
+    // (the latency that bounds a T_clip evaluation; the rounding differs from Horner's by a few ulps).
+    const double s2 = s * s, s4 = s2 * s2, s8 = s4 * s4;
+    const double p0 = kG[0] + kG[1] * s, p1 = kG[2] + kG[3] * s, p2 = kG[4] + kG[5] * s, p3 = kG[6] + kG[7] * s;
+    const double p4 = kG[8] + kG[9] * s, p5 = kG[10] + kG[11] * s, p6 = kG[12] + kG[13] * s;
+    const double q0 = p0 + p1 * s2, q1 = p2 + p3 * s2, q2 = p4 + p5 * s2;
+    const double g = (q0 + q1 * s4) + (q2 + p6 * s4) * s8;
     double a = t * g;
     if (y > ax) {
         a = 0.5 * kPi - a;
