@@ -510,7 +510,9 @@ TEST(Seams, CrateTwoCentimetresFromAWallOnAFloor) {
   // Three instances: a crate standing on a floor slab 2 cm in front of a wall that stands on the same slab.
   // The crate's back face faces the wall nearer than one grid cell; the wall's grid points under its foot
   // lie inside the slab. Those corners are left out of the plane lookup (their values are the inside of a
-  // third block), so the back face's lowest rows keep the wall's occlusion.
+  // third block), so the back face's lowest rows keep the wall's occlusion. The slab's grid cannot say so
+  // (it is thinner than a cell: its layers fall on its faces, none inside it); the slab is its box, and a
+  // point strictly inside the box of such a block is inside its solid.
   Kit k = bakeKit("seams-crate-wall", {crateDef(), slabDef(), wallDef()});
   Scene s = runScene(k, "cratewall",
                      {{"floor", "slab", glm::dmat4(1.0)},
@@ -532,15 +534,15 @@ TEST(Seams, CrateTwoCentimetresFromAWallOnAFloor) {
   const double backPlane = rmsOn(back, crate.plane), backPlain = rmsOn(back, crate.plain);
   std::printf("  crate's back face: %zu texels, RMS plane %.4f plain %.4f\n", back.size(), backPlane, backPlain);
   EXPECT_GT(back.size(), 500u);
-  // Measured: the back face RMS 0.0638 (plain 0.0676; without leaving out the wall's corners inside the
-  // slab 0.0679: checked by breaking it); the scene RMS 0.0157 (plain 0.0212; 0.0164 with the break),
-  // max 0.223 on the back face's bottom texel row (assembled 0.22, reference 0). That row is the product
-  // rule's error: alone, the wall occludes about the upper half of its hemisphere and the floor the
-  // lower half, so V = (1 - 1/2)(1 - 1/2) where the closed gap makes the truth 0. Before the slab's
-  // on-face grid points were retraced, their filled values darkened it by chance (back face 0.0344).
-  EXPECT_LE(backPlane, 0.07);
+  // Measured: the back face RMS 0.0272 (plain 0.0676; 0.0638 when only the slab's grid decides which of
+  // the wall's corners lie inside it, as before the box rule); the scene RMS 0.0125 (plain 0.0212; 0.0157
+  // without the box rule), max 0.219 on the back face's bottom texel row (assembled 0.22, reference 0).
+  // That row is the product rule's error: alone, the wall occludes about the upper half of its
+  // hemisphere and the floor the lower half, so V = (1 - 1/2)(1 - 1/2) where the closed gap makes the
+  // truth 0.
+  EXPECT_LE(backPlane, 0.035);
   EXPECT_LT(backPlane, backPlain - 0.002);
-  expectWithin(plane, plain, 0.0196, 0.28);
+  expectWithin(plane, plain, 0.015, 0.28);
 }
 
 TEST(Seams, CrateTwoCentimetresFromAPanelThinnerThanACell) {

@@ -90,9 +90,10 @@ double similarityScale(const glm::dmat3& m) {
 
 // For every instance with a grid (and directions) that `need` marks, which other instance's solid each of its grid points
 // lies in: that instance's nearest grid point is an interior point (filled: A > 0, no direction, DESIGN.md
-// 3.4). Stored compactly, one byte per point (the lookups read it beside A and d): 0 = none, s = the
-// instance list[s - 1]. Only the grid points inside the box of another block's interior points are
-// tested. In parallel over instances; deterministic (the lowest such instance wins). An instance whose
+// 3.4), or, for a block that is its box (see solidBox below), the point lies strictly inside that box.
+// Stored compactly, one byte per point (the lookups read it beside A and d): 0 = none, s = the
+// instance list[s - 1]. Only the grid points inside the box of another block's interior points (or its
+// solid box) are tested. In parallel over instances; deterministic (the lowest such instance wins). An instance whose
 // grid box holds the interiors of more than 255 others gets no owners (the lookups then use every corner).
 struct GridOwners {
   std::vector<uint8_t> slot;    // per grid point
@@ -124,6 +125,35 @@ std::vector<GridOwners> gridPointOwners(const std::vector<CompositeBlock>& block
       interiorBox[b].lo -= half, interiorBox[b].hi += half;
     }
   }
+  // Per block: whether the block is its bounding box (every covered texel lies on a face of the box of
+  // the covered texels, to 1e-4 of its largest extent: a floor tile, a wall panel, a crate), and that box.
+  // Such a block's solid is the inside of its box, which its grid cannot show where the block is thinner
+  // than a grid cell (a floor slab's grid layers fall on its faces and none inside it): then a point
+  // strictly inside the box is inside the solid.
+  std::vector<Box3> solidBox(blocks.size());
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    const CompositeBlock& B = blocks[b];
+    if (!B.position || !B.covered) continue;
+    const size_t N = size_t(B.width) * size_t(B.height);
+    Box3 box;
+    for (size_t t = 0; t < N; ++t)
+      if (B.covered[t]) box.extend(B.position[t]);
+    if (box.empty()) continue;
+    const glm::vec3 size = box.size();
+    const float tol = 1e-4f * std::max(size.x, std::max(size.y, size.z));
+    bool onFaces = tol > 0.0f;
+    for (size_t t = 0; t < N && onFaces; ++t) {
+      if (!B.covered[t]) continue;
+      const glm::vec3& q = B.position[t];
+      bool on = false;
+      for (int a = 0; a < 3; ++a) on = on || std::fabs(q[a] - box.lo[a]) <= tol || std::fabs(q[a] - box.hi[a]) <= tol;
+      onFaces = on;
+    }
+    if (!onFaces) continue;
+    // Shrunk by the tolerance: a point on a face (a neighbour's grid layer on a floor's top) is outside.
+    box.lo += tol, box.hi -= tol;
+    if (box.lo.x < box.hi.x && box.lo.y < box.hi.y && box.lo.z < box.hi.z) solidBox[b] = box;
+  }
   std::vector<glm::dmat4> inverse(instances.size());
   for (size_t i = 0; i < instances.size(); ++i) inverse[i] = glm::inverse(instances[i].transform);
   std::vector<GridOwners> owners(instances.size());
@@ -134,10 +164,12 @@ std::vector<GridOwners> gridPointOwners(const std::vector<CompositeBlock>& block
     for (uint32_t k : index.overlapping(gridBoxes[j])) {
       const int kb = instances[k].block;
       const AoGrid* h = blocks[kb].grid;
-      if (k == j || !h || !h->hasDirection || interiorBox[kb].empty()) continue;
+      if (k == j || !h || !h->hasDirection || (interiorBox[kb].empty() && solidBox[kb].empty())) continue;
       const glm::dmat4 rel = inverse[k] * instances[j].transform;  // j's block space -> k's
-      // The grid points of j that can lie in k's interior: k's interior box in j's block space.
-      const Box3 box = transformBox(interiorBox[kb], inverse[j] * instances[k].transform);
+      // The grid points of j that can lie in k's interior: k's interior box (and solid box) in j's block space.
+      Box3 inK = interiorBox[kb];
+      if (!solidBox[kb].empty()) inK.extend(solidBox[kb].lo), inK.extend(solidBox[kb].hi);
+      const Box3 box = transformBox(inK, inverse[j] * instances[k].transform);
       int from[3], to[3];
       bool none = false;
       for (int a = 0; a < 3; ++a) {
@@ -159,7 +191,13 @@ std::vector<GridOwners> gridPointOwners(const std::vector<CompositeBlock>& block
             const size_t m = g->index(ii, jj, kk);
             if (owner[m] != UINT32_MAX) continue;  // a lower instance owns it already
             const glm::dvec3 q = glm::dvec3(rel * glm::dvec4(g->position(ii, jj, kk), 1.0));
-            if (!h->contains(q)) continue;
+            const Box3& sb = solidBox[kb];
+            if (!sb.empty() && q.x > sb.lo.x && q.x < sb.hi.x && q.y > sb.lo.y && q.y < sb.hi.y && q.z > sb.lo.z &&
+                q.z < sb.hi.z) {
+              owner[m] = k;  // inside a block that is its box
+              continue;
+            }
+            if (interiorBox[kb].empty() || !h->contains(q)) continue;
             int c[3];
             for (int a = 0; a < 3; ++a) {
               const double lo = double(h->bounds.lo[a]), ext = double(h->bounds.hi[a]) - lo;
