@@ -105,6 +105,26 @@ def section(ctx, md):
                    "hidden": m["totals"]["hiddenTexels"], "contact": m["totals"]["contactTexels"],
                    "enclosed": m["totals"]["enclosedTexels"], "instances": len(m["instances"])}
 
+    # The hidden texels against what a literal reference (--contact 0, every texel's own AO) calls open:
+    # the share of the texels with literal V >= 0.5 that stay visible (the bound: at least 90 %).
+    open_kept = {}
+    for l in layouts:
+        ldir = os.path.join(base, "reference_literal_" + l)
+        run(["reference", os.path.join(base, f"g{default_grid}", l + ".json"), "-o", ldir, "--samples", rsamples,
+             "--contact", "0", "-q"])
+        with open(refs[l]["manifest"]) as f:
+            rm = json.load(f)
+        kit_dir = os.path.join(base, f"g{default_grid}", "baked")
+        n_open = n_kept = 0
+        for e in rm["instances"]:
+            covered = read_plane(os.path.join(kit_dir, e["block"] + ".position.exr"), 3) > 0.5
+            literal = read_plane(os.path.join(ldir, e["name"] + ".ao.exr"))
+            hidden = read_plane(os.path.join(os.path.dirname(refs[l]["manifest"]), e["hidden"])) > 0.5
+            is_open = covered & (literal >= 0.5)
+            n_open += int(is_open.sum())
+            n_kept += int((is_open & ~hidden).sum())
+        open_kept[l] = (n_open, n_kept)
+
     # 2.1 model x lookup x grid.
     results = []
     variants = [("cone", "plane"), ("cone", "plain"), ("simple", "plane"), ("simple", "plain")]
@@ -138,6 +158,11 @@ def section(ctx, md):
         md.append(f"| {l} | {r['instances']} | {r['seconds']:.1f} | {r['hidden']:,} ({r['contact']:,}, {r['enclosed']:,}) | "
                   f"{r['est']:.4f} |")
     md.append("")
+    md.append("Hidden texels against a literal reference (`--contact 0`: every texel keeps its own traced AO): of the "
+              "covered texels that it calls open (V >= 0.5), "
+              + "; ".join(f"{l}: {open_kept[l][1]:,} of {open_kept[l][0]:,} ({100.0 * open_kept[l][1] / max(open_kept[l][0], 1):.1f} %)"
+                          for l in layouts)
+              + " stay visible; the hidden rest are the contacts and enclosed texels.\n")
     md.append("| layout | grid points | model | lookup | visible RMS | visible p99 | all RMS | screen RMS | screen p99 | "
               "grid seconds | assembly seconds |")
     md.append("|---|---|---|---|---|---|---|---|---|---|---|")
