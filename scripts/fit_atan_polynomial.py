@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The polynomial behind polyAtan2 in bake/runtime/tclip.cpp: atan(t) = t * g(t^2) on [0, 1], g of degree 13
+"""The polynomial behind polyAtan2Pair in bake/runtime/tclip.cpp: atan(t) = t * g(t^2) on [0, 1], g of degree 13
 in s = t^2, fitted by weighted least squares at 4000 Chebyshev nodes of s (weight ~ t, so that the error of
 atan itself is what is minimized). Prints the coefficients (lowest degree first) and the largest error of
 t * g(t^2) against atan(t) over 200,001 points. Needs numpy (Debian's python3-numpy)."""

@@ -19,7 +19,7 @@ constexpr double kPi = std::numbers::pi;
 // Taylor series -u^3/3 + u^5/5 - ..., nine terms, so the first term left out is below 1e-17 relative.
 double atanMinusIdentitySmall(double u)
 {
-    // 1/3 - v/5 + v^2/7 - ... + v^8/19 in v = u^2, by Estrin's scheme (see polyAtan2).
+    // 1/3 - v/5 + v^2/7 - ... + v^8/19 in v = u^2, by Estrin's scheme (see polyAtan2Pair).
     static constexpr double kC[9] = {1.0 / 3, -1.0 / 5, 1.0 / 7, -1.0 / 9, 1.0 / 11, -1.0 / 13, 1.0 / 15, -1.0 / 17, 1.0 / 19};
     const double v = u * u, v2 = v * v, v4 = v2 * v2, v8 = v4 * v4;
     const double p0 = kC[0] + kC[1] * v, p1 = kC[2] + kC[3] * v, p2 = kC[4] + kC[5] * v, p3 = kC[6] + kC[7] * v;
@@ -41,8 +41,8 @@ double atanMinusIdentitySmall(double u)
 // relative precision at the band edges. For a narrow cone atan2(r, ca) and ca r nearly cancel (both
 // ~ sin alpha, their difference ~ sin^3 alpha), so there, with u = r/ca = tan of the angle
 // atan2(r, ca):  atan(u) - ca^2 u = (atan(u) - u) + s2 u  (ca^2 = 1 - s2), and atan(u) - u goes by series.
-template <class Atan2>
-double tclipCap(double c, double A, Atan2 atan2)
+template <class Atan2Pair>
+double tclipCap(double c, double A, Atan2Pair atan2Pair)
 {
     if (A <= 0.0) {
         return 0.0;
@@ -57,53 +57,78 @@ double tclipCap(double c, double A, Atan2 atan2)
     }
     const double ca = 1.0 - 2.0 * A;
     const double r = std::sqrt((sa - ac) * (sa + ac));
+    double edgeAngle, capAngle;  // atan2(r, ca), atan2(r, -ca c): one pass for both
+    atan2Pair(r, ca, -ca * c, edgeAngle, capAngle);
     double edge;  // atan2(r, ca) - ca r
     if (r < 0.125 * ca) {
         const double u = r / ca;
         edge = atanMinusIdentitySmall(u) + s2 * u;
     } else {
-        edge = atan2(r, ca) - ca * r;
+        edge = edgeAngle - ca * r;
     }
-    const double t = (c * s2 * atan2(r, -ca * c) + edge) * (1.0 / kPi);
+    const double t = (c * s2 * capAngle + edge) * (1.0 / kPi);
     return std::clamp(t, 0.0, 1.0);
 }
 
-double libmAtan2(double y, double x) { return std::atan2(y, x); }
+void libmAtan2Pair(double y, double x0, double x1, double& a0, double& a1)
+{
+    a0 = std::atan2(y, x0), a1 = std::atan2(y, x1);
+}
 
-// atan2(y, x) for y >= 0 (the only case T_clip needs: r >= 0), within 7e-13 of std::atan2: the ratio
-// min/max of |x| and y in [0, 1], atan there as t * g(t^2) with g a degree-13 polynomial (a least-squares
-// fit at Chebyshev nodes of atan(sqrt(s))/sqrt(s) on [0, 1] by scripts/fit_atan_polynomial.py, which
-// prints these coefficients; largest error over a 200,001-point sweep 6.4e-13), then the octant. One
-// division and 13 multiply-adds instead of libm's general path.
-double polyAtan2(double y, double x)
+// Two double lanes: GCC's and Clang's vector extensions (SSE2 on x86-64, NEON on ARM), or a plain struct
+// with the same lane-by-lane IEEE operations for other compilers (the results are the same).
+#if defined(__GNUC__) || defined(__clang__)
+typedef double DoubleLanes __attribute__((vector_size(16)));
+#else
+struct DoubleLanes {
+    double l[2];
+    double operator[](int i) const { return l[i]; }
+    friend DoubleLanes operator+(DoubleLanes a, DoubleLanes b) { return {{a.l[0] + b.l[0], a.l[1] + b.l[1]}}; }
+    friend DoubleLanes operator*(DoubleLanes a, DoubleLanes b) { return {{a.l[0] * b.l[0], a.l[1] * b.l[1]}}; }
+    friend DoubleLanes operator/(DoubleLanes a, DoubleLanes b) { return {{a.l[0] / b.l[0], a.l[1] / b.l[1]}}; }
+    friend DoubleLanes operator+(double a, DoubleLanes b) { return {{a + b.l[0], a + b.l[1]}}; }
+    friend DoubleLanes operator*(double a, DoubleLanes b) { return {{a * b.l[0], a * b.l[1]}}; }
+};
+#endif
+
+// atan2(y, x0) and atan2(y, x1) for y >= 0 (the only case T_clip needs: r >= 0), each within 7e-13 of
+// std::atan2: per lane the ratio min/max of |x| and y in [0, 1], atan there as t * g(t^2) with g a
+// degree-13 polynomial (a least-squares fit at Chebyshev nodes of atan(sqrt(s))/sqrt(s) on [0, 1] by
+// scripts/fit_atan_polynomial.py, which prints these coefficients; largest error over a 200,001-point
+// sweep 6.4e-13), then the octant. The two angles share one division and one polynomial evaluation in
+// two lanes, by Estrin's scheme (a tree of depth 4 instead of a chain of 13 multiply-adds: the latency
+// that bounds a T_clip evaluation; its rounding differs from Horner's by a few ulps).
+void polyAtan2Pair(double y, double x0, double x1, double& a0, double& a1)
 {
     static constexpr double kG[14] = {0.99999999998112021,  -0.33333333059425813, 0.19999988166852972,
                                       -0.14285474143434204, 0.11108327865218073,  -0.09070399712793048,
                                       0.075895964283350992, -0.063010242033995856, 0.04926103839393943,
                                       -0.033743708274563633, 0.018612229876980767, -0.0074928360299366939,
                                       0.0019146843520008294, -0.00023005831609977827};
-    const double ax = std::fabs(x);
-    const double mx = std::max(y, ax), mn = std::min(y, ax);
-    if (!(mx > 0.0)) {
-        return 0.0;
-    }
-    const double t = mn / mx, s = t * t;
-    // Estrin's scheme: the same polynomial in a tree of depth 4 instead of a chain of 13 multiply-adds
-    // (the latency that bounds a T_clip evaluation; the rounding differs from Horner's by a few ulps).
-    const double s2 = s * s, s4 = s2 * s2, s8 = s4 * s4;
-    const double p0 = kG[0] + kG[1] * s, p1 = kG[2] + kG[3] * s, p2 = kG[4] + kG[5] * s, p3 = kG[6] + kG[7] * s;
-    const double p4 = kG[8] + kG[9] * s, p5 = kG[10] + kG[11] * s, p6 = kG[12] + kG[13] * s;
-    const double q0 = p0 + p1 * s2, q1 = p2 + p3 * s2, q2 = p4 + p5 * s2;
-    const double g = (q0 + q1 * s4) + (q2 + p6 * s4) * s8;
-    double a = t * g;
-    if (y > ax) {
-        a = 0.5 * kPi - a;
-    }
-    return x < 0.0 ? kPi - a : a;
+    const double ax0 = std::fabs(x0), ax1 = std::fabs(x1);
+    const double mx0 = std::max(y, ax0), mn0 = std::min(y, ax0), mx1 = std::max(y, ax1), mn1 = std::min(y, ax1);
+    const bool zero0 = !(mx0 > 0.0), zero1 = !(mx1 > 0.0);  // y = x = 0: the angle is 0
+    const DoubleLanes mn = {zero0 ? 0.0 : mn0, zero1 ? 0.0 : mn1}, mx = {zero0 ? 1.0 : mx0, zero1 ? 1.0 : mx1};
+    const DoubleLanes t = mn / mx, s = t * t;
+    const DoubleLanes s2 = s * s, s4 = s2 * s2, s8 = s4 * s4;
+    const DoubleLanes p0 = kG[0] + kG[1] * s, p1 = kG[2] + kG[3] * s, p2 = kG[4] + kG[5] * s, p3 = kG[6] + kG[7] * s;
+    const DoubleLanes p4 = kG[8] + kG[9] * s, p5 = kG[10] + kG[11] * s, p6 = kG[12] + kG[13] * s;
+    const DoubleLanes q0 = p0 + p1 * s2, q1 = p2 + p3 * s2, q2 = p4 + p5 * s2;
+    const DoubleLanes a = t * ((q0 + q1 * s4) + (q2 + p6 * s4) * s8);
+    auto octant = [](double v, double yy, double ax, double x, bool zero) {
+        if (zero) {
+            return 0.0;
+        }
+        if (yy > ax) {
+            v = 0.5 * kPi - v;
+        }
+        return x < 0.0 ? kPi - v : v;
+    };
+    a0 = octant(a[0], y, ax0, x0, zero0), a1 = octant(a[1], y, ax1, x1, zero1);
 }
 
-template <class Atan2>
-double tclipWith(double c, double A, Atan2 atan2)
+template <class Atan2Pair>
+double tclipWith(double c, double A, Atan2Pair atan2Pair)
 {
     if (std::isnan(c) || std::isnan(A)) {
         return 0.0;
@@ -113,9 +138,9 @@ double tclipWith(double c, double A, Atan2 atan2)
     if (A > 0.5) {
         // The occluded set's complement is the cone about -d with A' = 1 - A (exact in floating point
         // for A in [1/2, 1]); the whole hemisphere integrates to 1. The cap form needs alpha <= pi/2.
-        return std::clamp(1.0 - tclipCap(-c, 1.0 - A, atan2), 0.0, 1.0);
+        return std::clamp(1.0 - tclipCap(-c, 1.0 - A, atan2Pair), 0.0, 1.0);
     }
-    return tclipCap(c, A, atan2);
+    return tclipCap(c, A, atan2Pair);
 }
 
 void checkTableSize(int size, const char* who)
@@ -133,9 +158,9 @@ double tableA(int j, int size) { return static_cast<double>(j) / (size - 1); }
 
 }  // namespace
 
-double tclip(double c, double A) { return tclipWith(c, A, libmAtan2); }
+double tclip(double c, double A) { return tclipWith(c, A, libmAtan2Pair); }
 
-double tclipFast(double c, double A) { return tclipWith(c, A, polyAtan2); }
+double tclipFast(double c, double A) { return tclipWith(c, A, polyAtan2Pair); }
 
 float tclipf(float c, float A)
 {
