@@ -116,8 +116,11 @@ def section(ctx, md):
             rm = json.load(f)
         kit_dir = os.path.join(base, f"g{default_grid}", "baked")
         n_open = n_kept = 0
+        covered_of = {}  # block -> covered mask, read once per block
         for e in rm["instances"]:
-            covered = read_plane(os.path.join(kit_dir, e["block"] + ".position.exr"), 3) > 0.5
+            if e["block"] not in covered_of:
+                covered_of[e["block"]] = read_plane(os.path.join(kit_dir, e["block"] + ".position.exr"), 3) > 0.5
+            covered = covered_of[e["block"]]
             literal = read_plane(os.path.join(ldir, e["name"] + ".ao.exr"))
             hidden = read_plane(os.path.join(os.path.dirname(refs[l]["manifest"]), e["hidden"])) > 0.5
             is_open = covered & (literal >= 0.5)

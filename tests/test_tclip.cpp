@@ -2,6 +2,7 @@
 // DESIGN.md section 2, range safety for every float input, monotonicity, the thesis's numeric method and
 // the engine table.
 #include "bake/runtime/tclip.h"
+#include "bake/runtime/float_lanes.h"
 
 #include <gtest/gtest.h>
 
@@ -13,6 +14,7 @@
 #include <cstdio>
 #include <limits>
 #include <numbers>
+#include <random>
 #include <vector>
 
 namespace aobake {
@@ -513,3 +515,24 @@ TEST(TclipTable, BilinearErrorOf64x64)
 
 }  // namespace
 }  // namespace aobake
+
+TEST(Tclip, DoubleLanesAgreeBitForBit) {
+  using aobake::DoubleLanes, aobake::DoubleLanesScalar;
+  // The two lanes tclipFast's arc tangents use (vector extensions here) and the plain struct other
+  // compilers get: the operations of its polynomial (a quotient, products and sums with scalar
+  // coefficients, Estrin's tree) over random values give the same bits in both lanes.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> U(0.01, 1.0);
+  for (int k = 0; k < 1000; ++k) {
+    const double a0 = U(rng), a1 = U(rng), b0 = U(rng), b1 = U(rng), c0 = U(rng) - 0.5, c1 = U(rng) - 0.5;
+    auto chain = [&](auto t) {
+      using L = decltype(t);
+      const L s = t * t, s2 = s * s, p0 = c0 + c1 * s, p1 = c1 + c0 * s;
+      return t * ((p0 + p1 * s2) + (c0 + c1 * s2) * (s2 * s2));
+    };
+    const DoubleLanes v = chain(DoubleLanes{a0, a1} / DoubleLanes{b0 + a0, b1 + a1});
+    const DoubleLanesScalar w = chain(DoubleLanesScalar{{a0, a1}} / DoubleLanesScalar{{b0 + a0, b1 + a1}});
+    for (int l = 0; l < 2; ++l)
+      ASSERT_EQ(std::bit_cast<uint64_t>(double(v[l])), std::bit_cast<uint64_t>(w[l])) << "lane " << l << ", case " << k;
+  }
+}

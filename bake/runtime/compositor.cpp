@@ -133,7 +133,8 @@ std::vector<GridOwners> gridPointOwners(const std::vector<CompositeBlock>& block
   std::vector<Box3> solidBox(blocks.size());
   for (size_t b = 0; b < blocks.size(); ++b) {
     const CompositeBlock& B = blocks[b];
-    if (!B.position || !B.covered) continue;
+    // Only a directional grid's block can own points (as for interiorBox).
+    if (!B.position || !B.covered || !B.grid || !B.grid->hasDirection) continue;
     const size_t N = size_t(B.width) * size_t(B.height);
     Box3 box;
     for (size_t t = 0; t < N; ++t)

@@ -1,9 +1,11 @@
-// Four float lanes for the grid lookups' corner sums (ao_grid.cpp). Two implementations with the same
-// lane-by-lane IEEE operations, so every compiler computes the same values:
-// - FloatLanesVector: GCC's and Clang's vector extensions (SSE on x86-64, NEON on ARM);
-// - FloatLanesScalar: a plain struct, for other compilers.
-// FloatLanes is the one this compiler uses. tests/test_seams.cpp (SamplePlane.FloatLanesAgreeBitForBit) checks that
-// both agree bit for bit.
+// Four float lanes for the grid lookups' corner sums (ao_grid.cpp), and two double lanes for T_clip's
+// pair of arc tangents (tclip.cpp). Two implementations of each with the same lane-by-lane IEEE
+// operations, so every compiler computes the same values:
+// - FloatLanesVector, DoubleLanesVector: GCC's and Clang's vector extensions (SSE on x86-64, NEON on ARM);
+// - FloatLanesScalar, DoubleLanesScalar: plain structs, for other compilers.
+// FloatLanes and DoubleLanes are the ones this compiler uses. SamplePlane.FloatLanesAgreeBitForBit
+// (tests/test_seams.cpp) and Tclip.DoubleLanesAgreeBitForBit (tests/test_tclip.cpp) check that both agree
+// bit for bit.
 #pragma once
 
 #include <cstring>
@@ -19,11 +21,24 @@ struct FloatLanesScalar {
   FloatLanesScalar operator*(float s) const { return {{l[0] * s, l[1] * s, l[2] * s, l[3] * s}}; }
 };
 
+struct DoubleLanesScalar {
+  double l[2];
+  double operator[](int i) const { return l[i]; }
+  friend DoubleLanesScalar operator+(DoubleLanesScalar a, DoubleLanesScalar b) { return {{a.l[0] + b.l[0], a.l[1] + b.l[1]}}; }
+  friend DoubleLanesScalar operator*(DoubleLanesScalar a, DoubleLanesScalar b) { return {{a.l[0] * b.l[0], a.l[1] * b.l[1]}}; }
+  friend DoubleLanesScalar operator/(DoubleLanesScalar a, DoubleLanesScalar b) { return {{a.l[0] / b.l[0], a.l[1] / b.l[1]}}; }
+  friend DoubleLanesScalar operator+(double a, DoubleLanesScalar b) { return {{a + b.l[0], a + b.l[1]}}; }
+  friend DoubleLanesScalar operator*(double a, DoubleLanesScalar b) { return {{a * b.l[0], a * b.l[1]}}; }
+};
+
 #if defined(__GNUC__) || defined(__clang__)
 typedef float FloatLanesVector __attribute__((vector_size(16)));
+typedef double DoubleLanesVector __attribute__((vector_size(16)));
 using FloatLanes = FloatLanesVector;
+using DoubleLanes = DoubleLanesVector;
 #else
 using FloatLanes = FloatLanesScalar;
+using DoubleLanes = DoubleLanesScalar;
 #endif
 
 // Four consecutive floats (no alignment needed).

@@ -8,6 +8,7 @@
 #include <string>
 
 
+#include "bake/runtime/float_lanes.h"
 #include "bake/runtime/parallel.h"
 
 namespace aobake {
@@ -75,28 +76,12 @@ void libmAtan2Pair(double y, double x0, double x1, double& a0, double& a1)
     a0 = std::atan2(y, x0), a1 = std::atan2(y, x1);
 }
 
-// Two double lanes: GCC's and Clang's vector extensions (SSE2 on x86-64, NEON on ARM), or a plain struct
-// with the same lane-by-lane IEEE operations for other compilers (the results are the same).
-#if defined(__GNUC__) || defined(__clang__)
-typedef double DoubleLanes __attribute__((vector_size(16)));
-#else
-struct DoubleLanes {
-    double l[2];
-    double operator[](int i) const { return l[i]; }
-    friend DoubleLanes operator+(DoubleLanes a, DoubleLanes b) { return {{a.l[0] + b.l[0], a.l[1] + b.l[1]}}; }
-    friend DoubleLanes operator*(DoubleLanes a, DoubleLanes b) { return {{a.l[0] * b.l[0], a.l[1] * b.l[1]}}; }
-    friend DoubleLanes operator/(DoubleLanes a, DoubleLanes b) { return {{a.l[0] / b.l[0], a.l[1] / b.l[1]}}; }
-    friend DoubleLanes operator+(double a, DoubleLanes b) { return {{a + b.l[0], a + b.l[1]}}; }
-    friend DoubleLanes operator*(double a, DoubleLanes b) { return {{a * b.l[0], a * b.l[1]}}; }
-};
-#endif
-
 // atan2(y, x0) and atan2(y, x1) for y >= 0 (the only case T_clip needs: r >= 0), each within 7e-13 of
 // std::atan2: per lane the ratio min/max of |x| and y in [0, 1], atan there as t * g(t^2) with g a
 // degree-13 polynomial (a least-squares fit at Chebyshev nodes of atan(sqrt(s))/sqrt(s) on [0, 1] by
 // scripts/fit_atan_polynomial.py, which prints these coefficients; largest error over a 200,001-point
 // sweep 6.4e-13), then the octant. The two angles share one division and one polynomial evaluation in
-// two lanes, by Estrin's scheme (a tree of depth 4 instead of a chain of 13 multiply-adds: the latency
+// two lanes (DoubleLanes, float_lanes.h), by Estrin's scheme (a tree of depth 4 instead of a chain of 13 multiply-adds: the latency
 // that bounds a T_clip evaluation; its rounding differs from Horner's by a few ulps).
 void polyAtan2Pair(double y, double x0, double x1, double& a0, double& a1)
 {
