@@ -90,7 +90,7 @@ double similarityScale(const glm::dmat3& m) {
 
 // For every instance with a grid (and directions) that `need` marks, which other instance's solid each of its grid points
 // lies in: that instance's nearest grid point is an interior point (filled: A > 0, no direction, DESIGN.md
-// 3.4), or, for a block that is its box (see solidBox below), the point lies strictly inside that box.
+// 3.4), or, for a block that is its box (BlockPrep::solidBox), the point lies strictly inside that box.
 // Stored compactly, one byte per point (the lookups read it beside A and d): 0 = none, s = the
 // instance list[s - 1]. Only the grid points inside the box of another block's interior points (or its
 // solid box) are tested. In parallel over instances; deterministic (the lowest such instance wins). An instance whose
@@ -105,56 +105,10 @@ struct GridOwners {
 };
 
 std::vector<GridOwners> gridPointOwners(const std::vector<CompositeBlock>& blocks,
+                                        const std::vector<const BlockPrep*>& preps,
                                         const std::vector<CompositeInstance>& instances,
                                         const std::vector<Box3>& gridBoxes, const BoxIndex& index,
                                         const std::vector<char>& need, const ParallelFor& parallel) {
-  // Per block: the block-space box of its grid's interior points, grown by half a cell (the nearest
-  // grid point of a position within it may be interior).
-  std::vector<Box3> interiorBox(blocks.size());
-  for (size_t b = 0; b < blocks.size(); ++b) {
-    const AoGrid* g = blocks[b].grid;
-    if (!g || !g->hasDirection) continue;
-    for (int k = 0; k < g->res.z; ++k)
-      for (int j = 0; j < g->res.y; ++j)
-        for (int i = 0; i < g->res.x; ++i) {
-          const size_t n = g->index(i, j, k);
-          if (g->A[n] > 0.0f && g->d[n] == glm::vec3(0.0f)) interiorBox[b].extend(glm::vec3(g->position(i, j, k)));
-        }
-    if (!interiorBox[b].empty()) {
-      const glm::vec3 half = 0.5f * g->bounds.size() / glm::max(glm::vec3(g->res - 1), glm::vec3(1.0f));
-      interiorBox[b].lo -= half, interiorBox[b].hi += half;
-    }
-  }
-  // Per block: whether the block is its bounding box (every covered texel lies on a face of the box of
-  // the covered texels, to 1e-4 of its largest extent: a floor tile, a wall panel, a crate), and that box.
-  // Such a block's solid is the inside of its box, which its grid cannot show where the block is thinner
-  // than a grid cell (a floor slab's grid layers fall on its faces and none inside it): then a point
-  // strictly inside the box is inside the solid.
-  std::vector<Box3> solidBox(blocks.size());
-  for (size_t b = 0; b < blocks.size(); ++b) {
-    const CompositeBlock& B = blocks[b];
-    // Only a directional grid's block can own points (as for interiorBox).
-    if (!B.position || !B.covered || !B.grid || !B.grid->hasDirection) continue;
-    const size_t N = size_t(B.width) * size_t(B.height);
-    Box3 box;
-    for (size_t t = 0; t < N; ++t)
-      if (B.covered[t]) box.extend(B.position[t]);
-    if (box.empty()) continue;
-    const glm::vec3 size = box.size();
-    const float tol = 1e-4f * std::max(size.x, std::max(size.y, size.z));
-    bool onFaces = tol > 0.0f;
-    for (size_t t = 0; t < N && onFaces; ++t) {
-      if (!B.covered[t]) continue;
-      const glm::vec3& q = B.position[t];
-      bool on = false;
-      for (int a = 0; a < 3; ++a) on = on || std::fabs(q[a] - box.lo[a]) <= tol || std::fabs(q[a] - box.hi[a]) <= tol;
-      onFaces = on;
-    }
-    if (!onFaces) continue;
-    // Shrunk by the tolerance: a point on a face (a neighbour's grid layer on a floor's top) is outside.
-    box.lo += tol, box.hi -= tol;
-    if (box.lo.x < box.hi.x && box.lo.y < box.hi.y && box.lo.z < box.hi.z) solidBox[b] = box;
-  }
   std::vector<glm::dmat4> inverse(instances.size());
   for (size_t i = 0; i < instances.size(); ++i) inverse[i] = glm::inverse(instances[i].transform);
   std::vector<GridOwners> owners(instances.size());
@@ -165,11 +119,12 @@ std::vector<GridOwners> gridPointOwners(const std::vector<CompositeBlock>& block
     for (uint32_t k : index.overlapping(gridBoxes[j])) {
       const int kb = instances[k].block;
       const AoGrid* h = blocks[kb].grid;
-      if (k == j || !h || !h->hasDirection || (interiorBox[kb].empty() && solidBox[kb].empty())) continue;
+      const Box3 &interiorK = preps[kb]->interiorBox, &sb = preps[kb]->solidBox;
+      if (k == j || !h || !h->hasDirection || (interiorK.empty() && sb.empty())) continue;
       const glm::dmat4 rel = inverse[k] * instances[j].transform;  // j's block space -> k's
       // The grid points of j that can lie in k's interior: k's interior box (and solid box) in j's block space.
-      Box3 inK = interiorBox[kb];
-      if (!solidBox[kb].empty()) inK.extend(solidBox[kb].lo), inK.extend(solidBox[kb].hi);
+      Box3 inK = interiorK;
+      if (!sb.empty()) inK.extend(sb.lo), inK.extend(sb.hi);
       const Box3 box = transformBox(inK, inverse[j] * instances[k].transform);
       int from[3], to[3];
       bool none = false;
@@ -192,13 +147,12 @@ std::vector<GridOwners> gridPointOwners(const std::vector<CompositeBlock>& block
             const size_t m = g->index(ii, jj, kk);
             if (owner[m] != UINT32_MAX) continue;  // a lower instance owns it already
             const glm::dvec3 q = glm::dvec3(rel * glm::dvec4(g->position(ii, jj, kk), 1.0));
-            const Box3& sb = solidBox[kb];
             if (!sb.empty() && q.x > sb.lo.x && q.x < sb.hi.x && q.y > sb.lo.y && q.y < sb.hi.y && q.z > sb.lo.z &&
                 q.z < sb.hi.z) {
               owner[m] = k;  // inside a block that is its box
               continue;
             }
-            if (interiorBox[kb].empty() || !h->contains(q)) continue;
+            if (interiorK.empty() || !h->contains(q)) continue;
             int c[3];
             for (int a = 0; a < 3; ++a) {
               const double lo = double(h->bounds.lo[a]), ext = double(h->bounds.hi[a]) - lo;
@@ -230,29 +184,69 @@ std::vector<GridOwners> gridPointOwners(const std::vector<CompositeBlock>& block
 
 }  // namespace
 
+BlockPrep::BlockPrep(const CompositeBlock& B) {
+  const size_t N = size_t(B.width) * size_t(B.height);
+  const int tilesX = (B.width + kTile - 1) / kTile, tilesY = (B.height + kTile - 1) / kTile;
+  tileBoxes.resize(size_t(tilesX) * size_t(tilesY));
+  for (int y = 0; y < B.height; ++y)
+    for (int x = 0; x < B.width; ++x) {
+      const size_t t = size_t(y) * B.width + x;
+      if (!B.surface[t]) continue;
+      texelBounds.extend(B.position[t]);
+      tileBoxes[size_t(y / kTile) * size_t(tilesX) + size_t(x / kTile)].extend(B.position[t]);
+    }
+  const AoGrid* g = B.grid;
+  if (!g || !g->hasDirection) return;  // only a directional grid's block can own points
+  // The block-space box of its grid's interior points, grown by half a cell (the nearest grid point of a
+  // position within it may be interior).
+  for (int k = 0; k < g->res.z; ++k)
+    for (int j = 0; j < g->res.y; ++j)
+      for (int i = 0; i < g->res.x; ++i) {
+        const size_t n = g->index(i, j, k);
+        if (g->A[n] > 0.0f && g->d[n] == glm::vec3(0.0f)) interiorBox.extend(glm::vec3(g->position(i, j, k)));
+      }
+  if (!interiorBox.empty()) {
+    const glm::vec3 half = 0.5f * g->bounds.size() / glm::max(glm::vec3(g->res - 1), glm::vec3(1.0f));
+    interiorBox.lo -= half, interiorBox.hi += half;
+  }
+  // Whether the block is its bounding box (every covered texel lies on a face of the box of the covered
+  // texels, to 1e-4 of its largest extent: a floor tile, a wall panel, a crate), and that box. Such a
+  // block's solid is the inside of its box, which its grid cannot show where the block is thinner than a
+  // grid cell (a floor slab's grid layers fall on its faces and none inside it): then a point strictly
+  // inside the box is inside the solid.
+  if (!B.position || !B.covered) return;
+  Box3 box;
+  for (size_t t = 0; t < N; ++t)
+    if (B.covered[t]) box.extend(B.position[t]);
+  if (box.empty()) return;
+  const glm::vec3 size = box.size();
+  const float tol = 1e-4f * std::max(size.x, std::max(size.y, size.z));
+  bool onFaces = tol > 0.0f;
+  for (size_t t = 0; t < N && onFaces; ++t) {
+    if (!B.covered[t]) continue;
+    const glm::vec3& q = B.position[t];
+    bool on = false;
+    for (int a = 0; a < 3; ++a) on = on || std::fabs(q[a] - box.lo[a]) <= tol || std::fabs(q[a] - box.hi[a]) <= tol;
+    onFaces = on;
+  }
+  if (!onFaces) return;
+  // Shrunk by the tolerance: a point on a face (a neighbour's grid layer on a floor's top) is outside.
+  box.lo += tol, box.hi -= tol;
+  if (box.lo.x < box.hi.x && box.lo.y < box.hi.y && box.lo.z < box.hi.z) solidBox = box;
+}
+
 void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector<CompositeInstance>& instances,
                     const CompositeOptions& opt, const std::function<void(InstanceComposite&&)>& sink,
                     const ProgressFn& progress) {
-  // Per block: the bounds of its surface texels' positions (what a receiver can be hit at).
-  std::vector<Box3> texelBounds(blocks.size());
-  for (size_t b = 0; b < blocks.size(); ++b) {
-    const CompositeBlock& B = blocks[b];
-    const size_t N = size_t(B.width) * B.height;
-    for (size_t t = 0; t < N; ++t)
-      if (B.surface[t]) texelBounds[b].extend(B.position[t]);
-  }
-  // Per block: the block-space box of each tile's surface texels (empty: no surface texel).
-  std::vector<std::vector<Box3>> tileBoxes(blocks.size());
-  for (size_t b = 0; b < blocks.size(); ++b) {
-    const CompositeBlock& B = blocks[b];
-    const int tilesX = (B.width + kTile - 1) / kTile, tilesY = (B.height + kTile - 1) / kTile;
-    tileBoxes[b].resize(size_t(tilesX) * size_t(tilesY));
-    for (int y = 0; y < B.height; ++y)
-      for (int x = 0; x < B.width; ++x) {
-        const size_t t = size_t(y) * B.width + x;
-        if (B.surface[t]) tileBoxes[b][size_t(y / kTile) * size_t(tilesX) + size_t(x / kTile)].extend(B.position[t]);
-      }
-  }
+  // Per block: its BlockPrep, the caller's or made here once.
+  std::vector<const BlockPrep*> preps(blocks.size(), nullptr);
+  std::vector<std::unique_ptr<BlockPrep>> madePreps(blocks.size());
+  parallelFor(opt.parallel, blocks.size(), 1, [&](size_t b, size_t e) {
+    for (size_t k = b; k < e; ++k) {
+      if (!blocks[k].prep) madePreps[k] = std::make_unique<BlockPrep>(blocks[k]);
+      preps[k] = blocks[k].prep ? blocks[k].prep : madePreps[k].get();
+    }
+  });
   // World grid boxes of the instances that cast occlusion.
   std::vector<Box3> gridBoxes(instances.size());
   for (size_t i = 0; i < instances.size(); ++i) {
@@ -274,10 +268,10 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
   std::vector<char> need(instances.size(), opt.only ? 0 : 1);
   if (opt.only)
     for (size_t i : order)
-      if (!texelBounds[instances[i].block].empty())
-        for (uint32_t j : index.overlapping(transformBox(texelBounds[instances[i].block], instances[i].transform))) need[j] = 1;
+      if (!preps[size_t(instances[i].block)]->texelBounds.empty())
+        for (uint32_t j : index.overlapping(transformBox(preps[size_t(instances[i].block)]->texelBounds, instances[i].transform))) need[j] = 1;
   const std::vector<GridOwners> owners = opt.lookup == GridLookup::Plane
-                                             ? gridPointOwners(blocks, instances, gridBoxes, index, need, opt.parallel)
+                                             ? gridPointOwners(blocks, preps, instances, gridBoxes, index, need, opt.parallel)
                                              : std::vector<GridOwners>(instances.size());
   // Per block grid that the composited instances can read: its lookup frame (packed points), the
   // caller's or made here once.
@@ -296,7 +290,7 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
     });
   }
   size_t totalTiles = 0;  // progress counts tiles
-  for (size_t i : order) totalTiles += tileBoxes[size_t(instances[i].block)].size();
+  for (size_t i : order) totalTiles += preps[size_t(instances[i].block)]->tileBoxes.size();
   ProgressTracker tracker(progress, "assembly", totalTiles);
 
   for (size_t i : order) {
@@ -310,8 +304,9 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
 
     const glm::dmat3 normalToWorld = glm::inverseTranspose(glm::dmat3(inst.transform));
     std::vector<Neighbour> nbs;
-    if (!texelBounds[inst.block].empty())
-      for (uint32_t j : index.overlapping(transformBox(texelBounds[inst.block], inst.transform))) {
+    const BlockPrep& prep = *preps[size_t(inst.block)];
+    if (!prep.texelBounds.empty())
+      for (uint32_t j : index.overlapping(transformBox(prep.texelBounds, inst.transform))) {
         if (j == i || gridBoxes[j].empty()) continue;
         const CompositeInstance& other = instances[j];
         const AoGrid* g = blocks[other.block].grid;
@@ -325,7 +320,7 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
     // Tiles of kTile x kTile texels: each is looked up in the neighbours whose grid box its texels can
     // reach (most texel-neighbour pairs of a level lie outside the neighbour's box). The tiles with
     // work run in parallel; every texel's product still runs over its neighbours in index order.
-    const std::vector<Box3>& tiles = tileBoxes[size_t(inst.block)];
+    const std::vector<Box3>& tiles = prep.tileBoxes;
     const int tilesX = (B.width + kTile - 1) / kTile;
     std::vector<uint32_t> work;  // tiles with a surface texel
     for (size_t tile = 0; tile < tiles.size() && !nbs.empty(); ++tile)

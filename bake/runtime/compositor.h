@@ -44,6 +44,22 @@ struct CompositeBlock {
   const AoGrid* grid = nullptr;           // may be null: the block casts nothing on its neighbours
   const GridFrame* frame = nullptr;       // optional: GridFrame(*grid), kept by a caller that composites
                                           // often (else the plane lookup makes one per call)
+  const struct BlockPrep* prep = nullptr; // optional: BlockPrep(*this), likewise (else made per call)
+};
+
+// What the compositor derives from a block before any lookup: scans of all its texels and grid points
+// (about 0.1 ms for a 128 x 128 block with a 32-point grid). compositeLevel makes one per call for a
+// block without it; a caller that composites often (the Runtime) keeps it per block, as it keeps the
+// GridFrame. It copies what it needs: valid while the block's arrays are unchanged.
+struct BlockPrep {
+  explicit BlockPrep(const CompositeBlock& block);
+  Box3 texelBounds;             // block space: the box of its surface texels' positions (what can receive)
+  std::vector<Box3> tileBoxes;  // per tile of 8 x 8 texels (row-major; empty: no surface texel), its box
+  // With a directional grid only (the only grids whose points a block owns, see compositeLevel):
+  Box3 interiorBox;             // its grid's interior points (A > 0, no direction), grown by half a cell
+  Box3 solidBox;                // when the block is its box (every covered texel on a face of the covered
+                                // texels' box, to 1e-4 of its largest extent): that box shrunk by the
+                                // same tolerance; else empty
 };
 
 struct CompositeInstance {

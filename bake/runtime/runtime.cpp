@@ -15,10 +15,6 @@ namespace aobake {
 int Runtime::addBlock(BakedBlock&& b) {
   if (findBlock(b.name) >= 0) throw InputError("block \"" + b.name + "\" is loaded already");
   if (!blocks_.empty()) requireSameDistance(blocks_[0], b, "block \"" + b.name + "\"");
-  Box3 tb;
-  const size_t N = size_t(b.width) * size_t(b.height);
-  for (size_t t = 0; t < N; ++t)
-    if (b.surface[t]) tb.extend(b.position[t]);
   if (b.hasGrid) {
     const AoGrid& g = b.grid;
     for (int a = 0; a < 3; ++a)
@@ -26,7 +22,7 @@ int Runtime::addBlock(BakedBlock&& b) {
   }
   blocks_.push_back(std::move(b));
   frames_.push_back(blocks_.back().hasGrid ? std::make_unique<GridFrame>(blocks_.back().grid) : nullptr);
-  texelBounds_.push_back(tb);
+  preps_.push_back(std::make_unique<BlockPrep>(compositeBlock(blocks_.size() - 1)));
   return int(blocks_.size() - 1);
 }
 
@@ -125,7 +121,7 @@ void Runtime::markRegion(const Box3& world) {
   const float grow = float(maxCell_);
   region.lo -= glm::vec3(grow), region.hi += glm::vec3(grow);
   for (Instance& o : instances_)
-    if (o.alive && !o.dirty && region.overlaps(transformBox(texelBounds_[size_t(o.block)], o.transform))) o.dirty = true;
+    if (o.alive && !o.dirty && region.overlaps(transformBox(preps_[size_t(o.block)]->texelBounds, o.transform))) o.dirty = true;
 }
 
 void Runtime::markClean() {
@@ -207,15 +203,17 @@ std::vector<int> Runtime::dirty() const {
   return out;
 }
 
+CompositeBlock Runtime::compositeBlock(size_t b) const {
+  const BakedBlock& B = blocks_[b];
+  return {B.width, B.height, B.visibility.data(), B.position.data(), B.normal.data(), B.surface.data(), B.covered.data(),
+          B.hasGrid ? &B.grid : nullptr, frames_[b].get(), b < preps_.size() ? preps_[b].get() : nullptr};
+}
+
 void Runtime::composite(const std::vector<int>& which, const std::function<void(const Result&)>& sink,
                         const ProgressFn& progress) {
   for (int i : which) checkInstance(i);
   std::vector<CompositeBlock> cblocks(blocks_.size());
-  for (size_t b = 0; b < blocks_.size(); ++b) {
-    const BakedBlock& B = blocks_[b];
-    cblocks[b] = {B.width, B.height, B.visibility.data(), B.position.data(), B.normal.data(), B.surface.data(),
-                  B.covered.data(), B.hasGrid ? &B.grid : nullptr, frames_[b].get()};
-  }
+  for (size_t b = 0; b < blocks_.size(); ++b) cblocks[b] = compositeBlock(b);
   // The live instances, densely and in id order (so each product runs over its neighbours in the order
   // a layout of the same instances gives: the maps equal `aobake assemble`'s).
   std::vector<CompositeInstance> cinst;

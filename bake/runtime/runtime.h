@@ -109,7 +109,9 @@ class Runtime {
   void checkInstance(int instance) const;
   std::vector<BakedBlock> blocks_;
   std::vector<std::unique_ptr<GridFrame>> frames_;  // per block with a grid: its lookup frame, made at load
-  std::vector<Box3> texelBounds_;  // per block: its surface texels' positions
+  std::vector<std::unique_ptr<BlockPrep>> preps_;  // per block: what the compositor derives from it, made at load
+  // The compositor's view of block b (its arrays, grid, frame and prep: the prep once made).
+  CompositeBlock compositeBlock(size_t b) const;
   std::vector<Instance> instances_;
   double maxCell_ = 0.0;           // the largest grid point spacing of any block's grid
 };
