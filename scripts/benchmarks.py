@@ -123,7 +123,10 @@ def main():
     md += ["## The run-time library (`build/tests/bench_runtime`)\n",
            f"`aobake::Runtime` (what the C API wraps) on the sample dungeon: {rtb['instances']} instances of "
            f"{rtb['blocks']} blocks baked at {rtb['resolution']} x {rtb['resolution']} with {rtb['gridPoints']}-point "
-           "grids, D = 1, plane lookup, every instance composited into memory (no files).\n",
+           "grids, D = 1, plane lookup, every instance composited into memory (no files). The level's first "
+           f"composite (cone) takes {rtb['first']['seconds']:.3f} s ({rtb['first']['evaluationsPerSecond']:.3g} "
+           "evaluations/s): it also makes the owner tables (which neighbour's solid each grid point lies in), which "
+           "the Runtime keeps until a change near them. The table is the fastest of the composites after it.\n",
            "| model | seconds | texel-neighbour evaluations | evaluations/s |",
            "|---|---|---|---|"]
     for r in rtb["models"]:
@@ -133,8 +136,8 @@ def main():
            f"instances whose texels lie within its grid box, old and new place); recompositing them takes "
            f"{mv['seconds']:.3f} s against {mv['allSeconds']:.3f} s for every instance ({mv['allSeconds'] / mv['seconds']:.1f}x; "
            f"{1e3 * mv['seconds'] / mv['marked']:.2f} ms per map against {1e3 * mv['allSeconds'] / rtb['instances']:.2f}). One call for one small instance (`{rtb['one']['instance']}`) "
-           f"takes {rtb['one']['seconds'] * 1000:.1f} ms (the fixed cost of a call: the owner tables of the grids it "
-           "reads, the neighbour search).\n"]
+           f"takes {rtb['one']['seconds'] * 1000:.1f} ms (the fixed cost of a call, with the owner tables kept: the "
+           "neighbour search and the tiles' boxes; what the compositor derives from each block is made once, at load).\n"]
     md.append("CI runs `scripts/benchmarks.py --check 0.8` (a 256 x 256 map and a 24-point grid), which fails when "
               "either ratio is below 0.8.\n")
     with open(os.path.join(ROOT, "docs", "benchmarks.md"), "w") as f:
@@ -149,7 +152,8 @@ def main():
             f"{g['plain']['raysPerSecond']:.3g}, ratio **{g['ratio']:.3f}** (the fill and renormalization included). "
             f" The run-time library (`build/tests/bench_runtime`, the sample dungeon, {rtb['instances']} instances at "
             f"{rtb['resolution']} x {rtb['resolution']}) composites {rtb['models'][0]['evaluationsPerSecond']:.3g} "
-            f"texel-neighbour evaluations/s with the default cone model and plane lookup; moving one crate by 1 cm "
+            f"texel-neighbour evaluations/s with the default cone model and plane lookup "
+            f"({rtb['first']['evaluationsPerSecond']:.3g} in the level's first composite, which also makes the owner tables); moving one crate by 1 cm "
             f"marks {mv['marked']} maps, recomposited in {mv['seconds']:.3f} s against {mv['allSeconds']:.3f} s for all. "
             "Details in `docs/benchmarks.md`; `scripts/benchmarks.py` regenerates both.")
     readme = os.path.join(ROOT, "README.md")

@@ -1,6 +1,7 @@
 // Benchmark: the run-time library (aobake::Runtime, what the C API wraps) on the sample dungeon. Bakes
 // the sample kit small (128 x 128, 64 samples, 32-point grids), loads samples/layouts/dungeon.json's
-// instances, and prints per model (cone, simple; plane lookup) the seconds to composite every instance
+// instances, and prints the level's first composite (which also makes the owner tables the Runtime keeps),
+// then per model (cone, simple; plane lookup) the seconds to composite every instance again
 // and the texel-neighbour evaluations per second; then moves one crate by 1 cm and prints how many
 // maps the change marks and the seconds to recomposite them against compositing everything, and the
 // seconds of a call for one small instance (the fixed cost of a call).
@@ -62,7 +63,6 @@ int main(int argc, char** argv) {
   for (const LayoutInstance& li : layout.instances) ids.push_back(rt.addInstance(blockOf[size_t(li.blockIndex)], li.transform, li.name));
   say("sample dungeon: %zu instances of %zu blocks, maps %d x %d, 32-point grids\n", ids.size(), blockOf.size(),
       o.resolution, o.resolution);
-  say("%8s %8s %12s %14s %14s\n", "model", "lookup", "seconds", "evaluations", "evaluations/s");
   J["instances"] = ids.size(), J["blocks"] = blockOf.size(), J["resolution"] = o.resolution, J["gridPoints"] = o.gridPoints;
   double allSeconds = 0;
   for (OcclusionModel m : {OcclusionModel::Cone, OcclusionModel::Simple}) {
@@ -74,8 +74,16 @@ int main(int argc, char** argv) {
       auto t0 = std::chrono::steady_clock::now();
       rt.composite(ids, [&](const Runtime::Result& res) { evals += res.evaluations; });
       s = r == 0 ? seconds(t0) : std::min(s, seconds(t0));
+      // The level's first composite also makes the owner tables, which the Runtime keeps for the next.
+      if (m == OcclusionModel::Cone && r == 0) {
+        say("first composite of the level (cone, owner tables made): %.3f s, %.4g evaluations/s\n", s, double(evals) / s);
+        J["first"] = {{"model", "cone"}, {"seconds", s}, {"evaluations", evals}, {"evaluationsPerSecond", double(evals) / s}};
+      }
     }
-    if (m == OcclusionModel::Cone) allSeconds = s;
+    if (m == OcclusionModel::Cone) {
+      allSeconds = s;
+      say("%8s %8s %12s %14s %14s\n", "model", "lookup", "seconds", "evaluations", "evaluations/s");
+    }
     say("%8s %8s %12.3f %14.4g %14.4g\n", occlusionModelName(m), "plane", s, double(evals), double(evals) / s);
     J["models"].push_back({{"model", occlusionModelName(m)}, {"lookup", "plane"}, {"seconds", s},
                            {"evaluations", evals}, {"evaluationsPerSecond", double(evals) / s}});
@@ -94,7 +102,7 @@ int main(int argc, char** argv) {
       "against %.2f ms\n", movedName, dirty.size(), ids.size(), s, allSeconds, allSeconds / s, 1e3 * s / double(dirty.size()),
       1e3 * allSeconds / double(ids.size()));
   J["move"] = {{"instance", movedName}, {"marked", dirty.size()}, {"seconds", s}, {"allSeconds", allSeconds}};
-  // The fixed cost of a call: one small instance alone.
+  // The fixed cost of a call (owner tables kept): one small instance alone.
   const int one = ids.back();
   t0 = std::chrono::steady_clock::now();
   rt.composite({one}, [](const Runtime::Result&) {});

@@ -1,12 +1,16 @@
 // The run-time library through its C API (aobake_runtime.h): errors as status codes with messages,
 // blocks from files and from memory giving the same maps, a caller's task hook giving the same maps as
-// the default loop, and incremental dirty marks after moves and removals.
+// the default loop, incremental dirty marks after moves and removals, and the owner tables the Runtime
+// keeps between calls giving the maps of a fresh level.
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <cstring>
 #include <string>
 #include <vector>
+
+#include <glm/gtc/constants.hpp>
+#include <glm/gtc/matrix_transform.hpp>
 
 #include "bake/pipeline/block_bake.h"
 #include "bake/runtime/aobake_runtime.h"
@@ -220,4 +224,63 @@ TEST(RuntimeCpp, LevelWrapsTheCApi) {
     EXPECT_EQ(e.status(), AOBAKE_ERROR_ARGUMENT);
     EXPECT_NE(std::string(e.what()).find("no instance 7"), std::string::npos);
   }
+}
+
+// The Runtime keeps the owner tables (which neighbour's solid each grid point lies in) across calls and
+// drops those a change can reach. After moves, additions and removals that put walls' grid points into
+// each other's solids, every map of the kept level equals that of a fresh level of the same instances,
+// bit for bit (a table kept when it should have been dropped changes the floor by the walls' feet).
+TEST(RuntimeCpp, KeptOwnerTablesGiveTheMapsOfAFreshLevel) {
+  Runtime rt;
+  const int fb = rt.loadBlock(kit() / "floor.bake.json"), wb = rt.loadBlock(kit() / "wall.bake.json");
+  auto at = [](double x, double y, double z) { return glm::translate(glm::dmat4(1.0), glm::dvec3(x, y, z)); };
+  rt.addInstance(fb, at(0, 0, 0), "floor-a");
+  rt.addInstance(fb, at(4, 0, 0), "floor-b");
+  const int w0 = rt.addInstance(wb, at(0, 0, -2.1), "wall-a");
+  const int w1 = rt.addInstance(wb, at(0, 0, -0.8), "wall-b");
+  // Far from the rest, so no change below drops their tables; they only shift in the order when an
+  // instance before them is removed.
+  rt.addInstance(fb, at(100, 0, 0), "floor-far");
+  rt.addInstance(wb, at(100, 0, -1.9), "wall-far");
+  auto maps = [](Runtime& r) {
+    std::vector<int> ids;
+    for (int i = 0; i < int(r.instanceSlots()); ++i)
+      if (r.hasInstance(i)) ids.push_back(i);
+    std::vector<std::vector<float>> out;
+    r.composite(ids, [&](const Runtime::Result& res) { out.push_back(*res.visibility); });
+    return out;
+  };
+  auto fresh = [&] {
+    Runtime f;
+    f.loadBlock(kit() / "floor.bake.json"), f.loadBlock(kit() / "wall.bake.json");
+    for (int i = 0; i < int(rt.instanceSlots()); ++i)
+      if (rt.hasInstance(i)) f.addInstance(rt.instanceBlock(i), rt.instanceTransform(i), rt.instanceName(i));
+    return maps(f);
+  };
+  auto same = [&](const char* step) {
+    rt.composite(rt.dirty(), [](const Runtime::Result&) {});
+    const auto kept = maps(rt), made = fresh();
+    ASSERT_EQ(kept.size(), made.size()) << step;
+    size_t differing = 0;
+    for (size_t i = 0; i < kept.size(); ++i)
+      differing += kept[i].size() != made[i].size() ||
+                   std::memcmp(kept[i].data(), made[i].data(), kept[i].size() * sizeof(float)) != 0;
+    EXPECT_EQ(differing, 0u) << step;
+  };
+  same("first composite");
+  rt.moveInstance(w1, at(0.5, 0, -2.02));  // into wall-a: each holds grid points of the other
+  same("a wall moved into the other");
+  const int w2 = rt.addInstance(wb, glm::rotate(at(1.0, 0, -1.0), glm::half_pi<double>(), glm::dvec3(0, 1, 0)), "wall-c");
+  same("a crossing wall added");
+  rt.moveInstance(w2, at(1.0, 0, -1.6));
+  same("the crossing wall turned and moved");
+  rt.removeInstance(w0);
+  same("the first wall removed");
+  rt.moveInstance(w1, at(0, 0, -2.1));
+  same("the second wall moved back");
+  // A removal and an addition before the next composite: as many instances as before, but those after
+  // the removed one shift in the order the tables refer to.
+  rt.removeInstance(rt.findInstance("floor-a"));
+  rt.addInstance(fb, at(0, 0, 0), "floor-a2");
+  same("a floor removed and one added");
 }

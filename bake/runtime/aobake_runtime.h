@@ -11,7 +11,9 @@
  * crosses this API.
  *
  * Incremental updates: adding, moving or removing an instance marks dirty every instance whose map the
- * change can alter (aobake_runtime_dirty lists them); compositing an instance clears its mark.
+ * change can alter (aobake_runtime_dirty lists them); compositing an instance clears its mark. The
+ * runtime keeps what compositing derives from the blocks and the level (memory: about one byte per grid
+ * point of each instance whose grid has been read), so a call after a small change only does the lookups.
  *
  * Thread safety: one call at a time per runtime (calls on distinct runtimes may run concurrently).
  * Compositing runs in parallel internally: on the caller's task hook (aobake_runtime_set_task_hook), or

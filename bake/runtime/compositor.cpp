@@ -95,26 +95,28 @@ double similarityScale(const glm::dmat3& m) {
 // instance list[s - 1]. Only the grid points inside the box of another block's interior points (or its
 // solid box) are tested. In parallel over instances; deterministic (the lowest such instance wins). An instance whose
 // grid box holds the interiors of more than 255 others gets no owners (the lookups then use every corner).
-struct GridOwners {
-  std::vector<uint8_t> slot;    // per grid point
-  std::vector<uint32_t> list;   // instance of slot s at list[s - 1], ascending
-  uint8_t slotOf(uint32_t instance) const {
-    auto it = std::lower_bound(list.begin(), list.end(), instance);
-    return it != list.end() && *it == instance ? uint8_t(it - list.begin() + 1) : uint8_t(0);
-  }
-};
 
-std::vector<GridOwners> gridPointOwners(const std::vector<CompositeBlock>& blocks,
-                                        const std::vector<const BlockPrep*>& preps,
-                                        const std::vector<CompositeInstance>& instances,
-                                        const std::vector<Box3>& gridBoxes, const BoxIndex& index,
-                                        const std::vector<char>& need, const ParallelFor& parallel) {
+// With a cache, the tables it holds are used as they are and the ones made here are added to it.
+using OwnerTables = std::vector<std::shared_ptr<const GridOwners>>;
+OwnerTables gridPointOwners(const std::vector<CompositeBlock>& blocks, const std::vector<const BlockPrep*>& preps,
+                            const std::vector<CompositeInstance>& instances, const std::vector<Box3>& gridBoxes,
+                            const BoxIndex& index, const std::vector<char>& need, OwnerCache* cache,
+                            const ParallelFor& parallel) {
   std::vector<glm::dmat4> inverse(instances.size());
   for (size_t i = 0; i < instances.size(); ++i) inverse[i] = glm::inverse(instances[i].transform);
-  std::vector<GridOwners> owners(instances.size());
+  if (cache && cache->tables.size() != instances.size()) cache->tables.assign(instances.size(), nullptr);
+  OwnerTables owners(instances.size());
   auto ownersOf = [&](size_t j) {
+    if (!need[j]) return;
+    if (cache && cache->tables[j]) {
+      owners[j] = cache->tables[j];
+      return;
+    }
+    auto made = std::make_shared<GridOwners>();
+    owners[j] = made;
+    if (cache) cache->tables[j] = made;
     const AoGrid* g = blocks[instances[j].block].grid;
-    if (!need[j] || !g || !g->hasDirection || gridBoxes[j].empty()) return;
+    if (!g || !g->hasDirection || gridBoxes[j].empty()) return;
     std::vector<uint32_t> owner;  // per grid point: the instance, UINT32_MAX = none
     for (uint32_t k : index.overlapping(gridBoxes[j])) {
       const int kb = instances[k].block;
@@ -164,7 +166,7 @@ std::vector<GridOwners> gridPointOwners(const std::vector<CompositeBlock>& block
           }
     }
     if (owner.empty()) return;
-    GridOwners& o = owners[j];
+    GridOwners& o = *made;
     for (uint32_t k : owner)
       if (k != UINT32_MAX) o.list.push_back(k);
     std::sort(o.list.begin(), o.list.end());
@@ -270,9 +272,10 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
     for (size_t i : order)
       if (!preps[size_t(instances[i].block)]->texelBounds.empty())
         for (uint32_t j : index.overlapping(transformBox(preps[size_t(instances[i].block)]->texelBounds, instances[i].transform))) need[j] = 1;
-  const std::vector<GridOwners> owners = opt.lookup == GridLookup::Plane
-                                             ? gridPointOwners(blocks, preps, instances, gridBoxes, index, need, opt.parallel)
-                                             : std::vector<GridOwners>(instances.size());
+  const OwnerTables owners = opt.lookup == GridLookup::Plane
+                                 ? gridPointOwners(blocks, preps, instances, gridBoxes, index, need, opt.ownerCache, opt.parallel)
+                                 : OwnerTables(instances.size());
+  static const GridOwners kNoOwners;
   // Per block grid that the composited instances can read: its lookup frame (packed points), the
   // caller's or made here once.
   std::vector<const GridFrame*> frames(blocks.size(), nullptr);
@@ -312,9 +315,9 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
         const AoGrid* g = blocks[other.block].grid;
         const glm::dmat4 rel = glm::inverse(other.transform) * inst.transform;
         const double sim = similarityScale(glm::dmat3(other.transform));
+        const GridOwners& ow = owners[j] ? *owners[j] : kNoOwners;
         nbs.push_back({j, g, frames[size_t(other.block)], rel, glm::inverseTranspose(glm::dmat3(rel)), glm::dmat3(other.transform),
-                       opt.lookupOffset * g->minSpacing(), owners[j].slot.empty() ? nullptr : owners[j].slot.data(),
-                       owners[j].slotOf(uint32_t(i)), sim,
+                       opt.lookupOffset * g->minSpacing(), ow.slot.empty() ? nullptr : ow.slot.data(), ow.slotOf(uint32_t(i)), sim,
                        sim > 0 ? glm::transpose(glm::dmat3(other.transform)) / sim * normalToWorld : glm::dmat3(0.0)});
       }
     // Tiles of kTile x kTile texels: each is looked up in the neighbours whose grid box its texels can

@@ -21,8 +21,10 @@
 // No Embree dependency: an engine can link this (with ao_grid and tclip) to composite at load time.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -76,6 +78,28 @@ enum class GridLookup { Plain, Plane };
 const char* occlusionModelName(OcclusionModel m);  // "cone", "simple"
 const char* gridLookupName(GridLookup l);          // "plain", "plane"
 
+// Which other instance's solid each grid point of an instance lies in (see compositeLevel's lookups:
+// such points drop out of them): per grid point, 0 = none or s = the instance list[s - 1] (an index into
+// the instances of the call).
+struct GridOwners {
+  std::vector<uint8_t> slot;    // per grid point (empty: no point has an owner)
+  std::vector<uint32_t> list;   // instance of slot s at list[s - 1], ascending
+  uint8_t slotOf(uint32_t instance) const {
+    auto it = std::lower_bound(list.begin(), list.end(), instance);
+    return it != list.end() && *it == instance ? uint8_t(it - list.begin() + 1) : uint8_t(0);
+  }
+};
+
+// Owner tables kept across compositeLevel calls by a caller that composites often (the Runtime): entry j
+// (instance index) is instance j's, made by the call that first needed it. Instance j's table depends on
+// where j is and on every instance whose world grid box overlaps j's; so the caller resets entry j when
+// j, or an instance whose grid box overlaps j's (before or after the change), is added, moved or
+// removed, and every entry when instance indices shift. A call resets every entry when the cache's size
+// differs from its instance count.
+struct OwnerCache {
+  std::vector<std::shared_ptr<const GridOwners>> tables;
+};
+
 struct CompositeOptions {
   OcclusionModel model = OcclusionModel::Cone;
   GridLookup lookup = GridLookup::Plane;
@@ -89,6 +113,8 @@ struct CompositeOptions {
   // Composite only these instances (any order; results come in ascending order). Null: all of them.
   // Each one's result is the same as in a whole-level run: neighbours always come from every instance.
   const std::vector<size_t>* only = nullptr;
+  // Plane lookup: owner tables kept across calls (see OwnerCache; null: made per call). Filled in by the call.
+  OwnerCache* ownerCache = nullptr;
 };
 
 struct InstanceComposite {

@@ -112,7 +112,21 @@ int Runtime::findInstance(const std::string& name) const {
 
 void Runtime::markAround(const Instance& changed) {
   const BakedBlock& B = blocks_[size_t(changed.block)];
-  if (B.hasGrid) markRegion(transformBox(B.grid.bounds, changed.transform));  // else it casts nothing on the others
+  if (!B.hasGrid) return;  // it casts nothing on the others, and owns none of their grid points
+  const Box3 box = transformBox(B.grid.bounds, changed.transform);
+  markRegion(box);
+  // The owner tables it can change: those of the grids that overlap its grid box (grown as markRegion
+  // grows it; the compositor looks for owners among the instances whose grid boxes overlap).
+  Box3 region = box;
+  region.lo -= glm::vec3(float(maxCell_)), region.hi += glm::vec3(float(maxCell_));
+  size_t dense = 0;
+  for (const Instance& o : instances_) {
+    if (!o.alive) continue;
+    const BakedBlock& C = blocks_[size_t(o.block)];
+    if (dense < owners_.tables.size() && C.hasGrid && region.overlaps(transformBox(C.grid.bounds, o.transform)))
+      owners_.tables[dense] = nullptr;
+    ++dense;
+  }
 }
 
 void Runtime::markRegion(const Box3& world) {
@@ -146,6 +160,9 @@ int Runtime::addInstance(int block, const glm::dmat4& transform, const std::stri
   in.alive = true;
   in.dirty = true;
   instances_.push_back(in);
+  // Its owner table, at the end of the dense order (kept only while the tables match the live instances).
+  if (owners_.tables.size() + 1 == size_t(std::count_if(instances_.begin(), instances_.end(), [](const Instance& o) { return o.alive; })))
+    owners_.tables.push_back(nullptr);
   markAround(instances_.back());
   return int(instances_.size() - 1);
 }
@@ -167,6 +184,7 @@ void Runtime::removeInstance(int instance) {
   markAround(in);
   in.alive = false;
   in.dirty = false;
+  owners_.tables.clear();  // the instances after it shift in the dense order that the tables refer to
 }
 
 std::vector<int> Runtime::loadLayout(const fs::path& file) {
@@ -229,6 +247,7 @@ void Runtime::composite(const std::vector<int>& which, const std::function<void(
   for (int i : which) only.push_back(denseOf[size_t(i)]);
   CompositeOptions co = options;
   co.only = &only;
+  co.ownerCache = &owners_;
   co.diagnostics = false;
   compositeLevel(cblocks, cinst, co, [&](InstanceComposite&& r) {
     Result res;

@@ -10,7 +10,10 @@
 // it can change: the instance itself, and every instance whose texels lie within the changed instance's
 // world grid box (old and new place) grown by the largest grid cell of any block (grid points of a
 // neighbour that fall in the changed instance's solid drop out of lookups, DESIGN.md 4). dirty() lists
-// them; compositing an instance clears its mark.
+// them; compositing an instance clears its mark. What compositing derives from the level is kept
+// between calls: per block at load (BlockPrep, GridFrame), and per instance the owner tables (which
+// neighbour's solid each of its grid points lies in), dropped for every instance whose grid box a change
+// overlaps (all of them on a removal). So a call after a small change only does the lookups.
 //
 // Not thread-safe: one call at a time per Runtime (its compositing itself runs in parallel through the
 // ParallelFor hook, or TBB). Distinct Runtime objects are independent.
@@ -114,6 +117,7 @@ class Runtime {
   CompositeBlock compositeBlock(size_t b) const;
   std::vector<Instance> instances_;
   double maxCell_ = 0.0;           // the largest grid point spacing of any block's grid
+  OwnerCache owners_;              // the compositor's owner tables, by dense index (live instances in id order)
 };
 
 }  // namespace aobake
