@@ -112,30 +112,28 @@ int Runtime::findInstance(const std::string& name) const {
 
 void Runtime::markAround(const Instance& changed) {
   const BakedBlock& B = blocks_[size_t(changed.block)];
-  if (!B.hasGrid) return;  // it casts nothing on the others, and owns none of their grid points
-  const Box3 box = transformBox(B.grid.bounds, changed.transform);
-  markRegion(box);
-  // The owner tables it can change: those of the grids that overlap its grid box (grown as markRegion
-  // grows it; the compositor looks for owners among the instances whose grid boxes overlap).
-  Box3 region = box;
-  region.lo -= glm::vec3(float(maxCell_)), region.hi += glm::vec3(float(maxCell_));
-  size_t dense = 0;
-  for (const Instance& o : instances_) {
-    if (!o.alive) continue;
-    const BakedBlock& C = blocks_[size_t(o.block)];
-    if (dense < owners_.tables.size() && C.hasGrid && region.overlaps(transformBox(C.grid.bounds, o.transform)))
-      owners_.tables[dense] = nullptr;
-    ++dense;
-  }
+  if (B.hasGrid) touchRegion(transformBox(B.grid.bounds, changed.transform), true);  // else it casts nothing
 }
 
-void Runtime::markRegion(const Box3& world) {
+void Runtime::markRegion(const Box3& world) { touchRegion(world, false); }
+
+void Runtime::touchRegion(const Box3& world, bool owners) {
   if (world.empty()) return;
   Box3 region = world;
   const float grow = float(maxCell_);
   region.lo -= glm::vec3(grow), region.hi += glm::vec3(grow);
-  for (Instance& o : instances_)
-    if (o.alive && !o.dirty && region.overlaps(transformBox(preps_[size_t(o.block)]->texelBounds, o.transform))) o.dirty = true;
+  size_t dense = 0;  // the instance's place among the live ones, which the owner tables go by
+  for (Instance& o : instances_) {
+    if (!o.alive) continue;
+    if (!o.dirty && region.overlaps(transformBox(preps_[size_t(o.block)]->texelBounds, o.transform))) o.dirty = true;
+    // The owner tables a change here can alter: those of the grids that overlap it (the compositor looks
+    // for a grid's owners among the instances whose grid boxes overlap it).
+    const BakedBlock& C = blocks_[size_t(o.block)];
+    if (owners && dense < owners_.tables.size() && owners_.tables[dense] && C.hasGrid &&
+        region.overlaps(transformBox(C.grid.bounds, o.transform)))
+      owners_.tables[dense] = nullptr;
+    ++dense;
+  }
 }
 
 void Runtime::markClean() {
@@ -161,8 +159,8 @@ int Runtime::addInstance(int block, const glm::dmat4& transform, const std::stri
   in.dirty = true;
   instances_.push_back(in);
   // Its owner table, at the end of the dense order (kept only while the tables match the live instances).
-  if (owners_.tables.size() + 1 == size_t(std::count_if(instances_.begin(), instances_.end(), [](const Instance& o) { return o.alive; })))
-    owners_.tables.push_back(nullptr);
+  ++alive_;
+  if (owners_.tables.size() + 1 == alive_) owners_.tables.push_back(nullptr);
   markAround(instances_.back());
   return int(instances_.size() - 1);
 }
@@ -184,6 +182,7 @@ void Runtime::removeInstance(int instance) {
   markAround(in);
   in.alive = false;
   in.dirty = false;
+  --alive_;
   owners_.tables.clear();  // the instances after it shift in the dense order that the tables refer to
 }
 

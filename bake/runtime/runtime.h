@@ -109,6 +109,9 @@ class Runtime {
     bool dirty = false;
   };
   void markAround(const Instance& changed);
+  // Marks the instances whose texels lie within this world box grown by the largest grid cell, and with
+  // `owners` drops the owner tables of the grids that overlap it.
+  void touchRegion(const Box3& world, bool owners);
   void checkInstance(int instance) const;
   std::vector<BakedBlock> blocks_;
   std::vector<std::unique_ptr<GridFrame>> frames_;  // per block with a grid: its lookup frame, made at load
@@ -118,6 +121,7 @@ class Runtime {
   std::vector<Instance> instances_;
   double maxCell_ = 0.0;           // the largest grid point spacing of any block's grid
   OwnerCache owners_;              // the compositor's owner tables, by dense index (live instances in id order)
+  size_t alive_ = 0;               // live instances
 };
 
 }  // namespace aobake
