@@ -102,7 +102,8 @@ def main():
           f"Ratio baker/plain: **{m['ratio']:.3f}**.\n",
           "## Grid bake against a plain Embree loop (`build/tests/bench_grid_bake`)\n",
           f"The same block, a {g['res'][0]} x {g['res'][1]} x {g['res'][2]} grid ({g['points']:,} points), {g['samples']} "
-          f"full-sphere rays per point, D = {g['distance']:g}; the plain loop as above. The baker's time includes "
+          f"full-sphere rays per point, D = {g['distance']:g}; the plain loop as above. Both cast only from the "
+          f"{g['reached']:,} points within D of the block's box (from the others every ray misses: A = 0 without a ray). The baker's time includes "
           f"the interior fill ({g['baker']['interiorFilled']} points) and the border renormalization; it casts each "
           "point's rays 16 at a time (`rtcOccluded16`, the first 16 with `rtcIntersect16`).\n",
           "| | rays | seconds | rays/s | hits |",

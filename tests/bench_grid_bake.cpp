@@ -1,8 +1,9 @@
 // Benchmark: the grid bake against a plain Embree loop written here, in the same run.
 //   bench_grid_bake [--points 32] [--samples 256] [--n 320] [--distance 0.5] [--repeat 3] [--json]
 // The block is the heightfield of bench_blocks.h. The plain loop builds its own Embree scene (default
-// flags and build quality, no filter) and casts from every grid point the same full-sphere Sobol rays as
-// the baker (same count) with rtcOccluded1, TBB over points. The baker's time includes the interior fill
+// flags and build quality, no filter) and casts from every grid point within reach of the block (not
+// farther than D from its box: the baker casts nothing from the others either) the same full-sphere Sobol
+// rays as the baker (same count) with rtcOccluded1, TBB over points. The baker's time includes the interior fill
 // and the border renormalization. Best of --repeat alternating runs each; prints both rays/s and the ratio.
 #include <algorithm>
 #include <chrono>
@@ -51,6 +52,7 @@ int main(int argc, char** argv) {
         const int i = int(idx % size_t(shape.res.x)), j = int((idx / size_t(shape.res.x)) % size_t(shape.res.y)),
                   k = int(idx / (size_t(shape.res.x) * size_t(shape.res.y)));
         const glm::vec3 p(shape.position(i, j, k));
+        if (beyondReach(p, scene.bounds(), D)) continue;  // the baker casts no ray from there either
         const uint32_t seed = gridPointSeed(idx, 0);
         for (int s = 0; s < samples; ++s) {
           const glm::vec3 dir = gridRayDirection(uint32_t(s), seed);
@@ -78,21 +80,26 @@ int main(int argc, char** argv) {
     for (float a : g.rawA) bakeHits += uint64_t(std::lround(double(a) * samples));
   }
   rtcReleaseScene(plain);
-  const double rays = double(N) * samples;
+  size_t reached = 0;  // the points within reach of the block (beyondReach), which both cast from
+  for (size_t idx = 0; idx < N; ++idx)
+    reached += !beyondReach(glm::vec3(shape.position(int(idx % size_t(shape.res.x)), int((idx / size_t(shape.res.x)) % size_t(shape.res.y)),
+                                                     int(idx / (size_t(shape.res.x) * size_t(shape.res.y))))),
+                            scene.bounds(), D);
+  const double rays = double(reached) * samples;
   const double plainRate = rays / plainBest, bakeRate = double(bakeRays) / bakeBest;
   const int threads = tbb::this_task_arena::max_concurrency();
   if (json) {
-    std::printf("{\"bench\": \"grid\", \"triangles\": %zu, \"res\": [%d, %d, %d], \"points\": %zu, \"samples\": %d, "
+    std::printf("{\"bench\": \"grid\", \"triangles\": %zu, \"res\": [%d, %d, %d], \"points\": %zu, \"reached\": %zu, \"samples\": %d, "
                 "\"distance\": %g, \"threads\": %d, \"repeat\": %d, \"plain\": {\"rays\": %.0f, \"seconds\": %.4f, "
                 "\"raysPerSecond\": %.6g, \"hits\": %llu}, \"baker\": {\"rays\": %llu, \"seconds\": %.4f, "
                 "\"raysPerSecond\": %.6g, \"hits\": %llu, \"interiorFilled\": %zu}, \"ratio\": %.4f}\n",
-                mesh.triangles.size(), shape.res.x, shape.res.y, shape.res.z, N, samples, double(D), threads, repeat,
+                mesh.triangles.size(), shape.res.x, shape.res.y, shape.res.z, N, reached, samples, double(D), threads, repeat,
                 rays, plainBest, plainRate, (unsigned long long)plainHits, (unsigned long long)bakeRays, bakeBest,
                 bakeRate, (unsigned long long)bakeHits, filled, bakeRate / plainRate);
     return 0;
   }
-  std::printf("block: %zu triangles, grid %d x %d x %d = %zu points, %d rays per point, D = %g, %d threads, best of %d\n",
-              mesh.triangles.size(), shape.res.x, shape.res.y, shape.res.z, N, samples, double(D), threads, repeat);
+  std::printf("block: %zu triangles, grid %d x %d x %d = %zu points (%zu within reach), %d rays per point, D = %g, %d threads, best of %d\n",
+              mesh.triangles.size(), shape.res.x, shape.res.y, shape.res.z, N, reached, samples, double(D), threads, repeat);
   std::printf("plain Embree loop: %.0f rays in %.3f s: %.3g rays/s (hits %llu)\n", rays, plainBest, plainRate,
               (unsigned long long)plainHits);
   std::printf("aobake bakeGrid:   %.0f rays in %.3f s: %.3g rays/s (hits %llu, interior filled %zu)\n", double(bakeRays),

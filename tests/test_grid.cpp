@@ -87,6 +87,76 @@ TEST(GridBake, SphereMatchesTheSolidAngleOfItsCap) {
   EXPECT_EQ(g.A[g.index(0, 0, 0)], 0.0f);
 }
 
+// With a finite D a sphere of radius R seen from distance r occludes the directions whose ray meets it
+// within D: all of its cap when D >= sqrt(r^2 - R^2), else the directions within phi of the centre with
+// cos phi = (r^2 + D^2 - R^2) / (2 r D) (the triangle centre, point, hit): A = (1 - cos phi) / 2, and 0
+// beyond r = R + D. The points farther than D from the sphere's box cast no ray (a fifth of them here);
+// every other point, out to the edge of the reach, matches the formula.
+TEST(GridBake, SphereWithFiniteDistanceMatchesItsTruncatedCap) {
+  const double R = 0.5, D = 0.5;
+  BlockMesh m;
+  addSphere(m, {0, 0, 0}, float(R), 128, 64);
+  const int samples = 1024;
+  GridBakeResult r = bakeMeshGrid(m, 31, samples, float(D));  // points on the axes out to 0.87 D from the sphere
+  const AoGrid& g = r.grid;
+  int checked = 0, reachFar = 0;
+  double worst = 0;
+  for (int k = 0; k < g.res.z; ++k)
+    for (int j = 0; j < g.res.y; ++j)
+      for (int i = 0; i < g.res.x; ++i) {
+        const glm::dvec3 p = g.position(i, j, k);
+        const double dist = glm::length(p);
+        if (dist < 1.05 * R) continue;
+        double exact = 0.0;
+        if (dist < R + D) {
+          const double c = dist * dist - R * R <= D * D ? std::sqrt(1.0 - R * R / (dist * dist))
+                                                        : (dist * dist + D * D - R * R) / (2.0 * dist * D);
+          exact = (1.0 - c) / 2.0;
+        }
+        const size_t idx = g.index(i, j, k);
+        const double se = std::max(std::sqrt(exact * (1 - exact) / samples), 1.0 / samples);
+        const double dev = std::fabs(r.rawA[idx] - exact);
+        worst = std::max(worst, dev / se);
+        EXPECT_LE(dev, 5 * se) << "r = " << dist << " A = " << r.rawA[idx] << " exact " << exact;
+        reachFar += dist > R + 0.75 * D && exact > 0;
+        ++checked;
+      }
+  EXPECT_GT(checked, 20000);
+  EXPECT_GT(reachFar, 500);  // the last quarter of the reach, where the box's far points begin
+  EXPECT_GT(r.farPoints, g.points() / 5);
+  EXPECT_LT(r.rays, uint64_t(g.points() - r.farPoints + r.surfacePoints + 2 * r.sheetPoints + 1) * uint64_t(samples));
+  std::printf("finite-D sphere grid: %d points checked, worst |A - exact| %.2f standard errors, %zu of %zu points cast no ray\n",
+              checked, worst, r.farPoints, g.points());
+}
+
+// beyondReach: a point is beyond the block's reach only when farther than D from its box, off a face,
+// an edge or a corner, near the origin and far from it (where the float positions round to 1e-3).
+TEST(GridBake, BeyondReachIsFartherThanDFromTheBox) {
+  for (const double offset : {0.0, 1e4}) {
+    Box3 box;
+    box.lo = glm::vec3(glm::dvec3(offset) + glm::dvec3(-1, -0.5, -0.25));
+    box.hi = glm::vec3(glm::dvec3(offset) + glm::dvec3(1, 0.5, 0.25));
+    const float D = 0.75f;
+    const glm::dvec3 lo(box.lo), hi(box.hi);
+    const glm::dvec3 dirs[3] = {{1, 0, 0}, glm::normalize(glm::dvec3(1, 1, 0)), glm::normalize(glm::dvec3(-1, 1, -1))};
+    for (const glm::dvec3& u : dirs) {
+      // From the box's point on that side (a face centre, an edge's middle, a corner) outwards along u.
+      glm::dvec3 base = 0.5 * (lo + hi);
+      for (int a = 0; a < 3; ++a)
+        if (u[a] != 0) base[a] = u[a] > 0 ? hi[a] : lo[a];
+      // Within: to float rounding (positions at 1e4 are 1e-3 apart). Beyond: past the margin, 1e-5 of D
+      // plus the largest coordinate (0.1 at 1e4).
+      const double in = offset > 0 ? 1e-2 : 1e-4, out = offset > 0 ? 0.2 : 1e-4;
+      EXPECT_FALSE(beyondReach(glm::vec3(base + (D * (1 - in)) * u), box, D)) << offset;
+      EXPECT_FALSE(beyondReach(glm::vec3(base + (0.5 * D) * u), box, D)) << offset;
+      EXPECT_TRUE(beyondReach(glm::vec3(base + (D * (1 + out)) * u), box, D)) << offset;
+      EXPECT_TRUE(beyondReach(glm::vec3(base + (3.0 * D) * u), box, D)) << offset;
+    }
+    EXPECT_FALSE(beyondReach(glm::vec3(glm::dvec3(offset) + glm::dvec3(0, 0, 100)), box, INFINITY));
+    EXPECT_FALSE(beyondReach(box.lo, box, D));  // on the box
+  }
+}
+
 TEST(GridBake, SlabWithFiniteDistanceIsZeroBeyondD) {
   BlockMesh m;
   addBox(m, {-2, 0, -2}, {2, 0.2f, 2}, false);

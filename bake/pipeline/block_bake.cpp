@@ -469,7 +469,8 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
                    {"Am", g.Am},
                    {"interiorFilled", grid.interiorFilled},
                    {"surfacePoints", grid.surfacePoints},
-                   {"sheetPoints", grid.sheetPoints}};
+                   {"sheetPoints", grid.sheetPoints},
+                   {"farPoints", grid.farPoints}};
   }
   rep["warnings"] = warnings;
   lap("write");  // the maps; the report itself is not timed

@@ -138,6 +138,7 @@ GridBakeResult bakeGrid(const BlockScene& scene, const GridBakeOptions& opt, con
       int i = int(idx % size_t(g.res.x)), j = int((idx / size_t(g.res.x)) % size_t(g.res.y)),
           k = int(idx / (size_t(g.res.x) * size_t(g.res.y)));
       glm::vec3 p(g.position(i, j, k));
+      if (beyondReach(p, scene.bounds(), tfar)) continue;  // A = 0, no direction, not interior: as set above
       PointTrace t = tracePoint(scene, ctx, packet, p, gridPointSeed(idx, opt.seed), samples, tfar, opt.insideProbes);
       // A point on one of the block's faces (a face on a grid plane: a slab's top at y = 0) is found
       // interior (its rays start on the surface, or float rounding put it just inside) and would be
@@ -171,8 +172,11 @@ GridBakeResult bakeGrid(const BlockScene& scene, const GridBakeOptions& opt, con
   });
   checkEmbree("tracing the grid's rays");
   for (uint8_t s : r.onSurface) r.surfacePoints += s == 1, r.sheetPoints += s == 2;
+  for (int k = 0; k < g.res.z; ++k)
+    for (int j = 0; j < g.res.y; ++j)
+      for (int i = 0; i < g.res.x; ++i) r.farPoints += beyondReach(glm::vec3(g.position(i, j, k)), scene.bounds(), tfar);
   // Points on a face are traced again (and probed behind it), points on a sheet on both sides.
-  r.rays = uint64_t(N + r.surfacePoints + 2 * r.sheetPoints) * uint64_t(samples) +
+  r.rays = uint64_t(N - r.farPoints + r.surfacePoints + 2 * r.sheetPoints) * uint64_t(samples) +
            uint64_t(r.surfacePoints + r.sheetPoints) * uint64_t(std::min(samples, std::max(1, opt.insideProbes)));
 
   // Interior fill, in waves: every unknown point with known face neighbours takes the mean of their A;

@@ -11,6 +11,8 @@
 // holds the open side's occlusion, as receivers flush with the face beside the block need, instead of
 // the mean of its neighbours. A point on a sheet (a quad, open on both sides) takes the mean A of the two
 // sides (traced 1e-3 cells in front of and behind it) and no direction.
+// A point farther than D from the block's bounding box (the grid box's corners and edges) casts no ray:
+// every ray of length D misses, so A = 0 and no direction, as tracing would give.
 // Interior points (most of their first 16 rays hit back faces, or every ray hits) are replaced by the mean of their
 // non-interior face neighbours, in waves until none is left, so trilinear filtering at the surface does
 // not over-darken; their direction is zero (no direction), so lookups next to a surface take d from
@@ -19,6 +21,7 @@
 // division is ill-conditioned: the bake fails with a message naming a margin that would do.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -52,6 +55,7 @@ struct GridBakeResult {
   size_t interiorFilled = 0;
   size_t surfacePoints = 0;       // points with onSurface 1
   size_t sheetPoints = 0;         // points with onSurface 2
+  size_t farPoints = 0;           // points beyond the block's reach (beyondReach): A = 0 without a ray
 
   uint64_t rays = 0;
   double seconds = 0;
@@ -66,5 +70,22 @@ GridBakeResult bakeGrid(const BlockScene& scene, const GridBakeOptions& opt, con
 // Ray direction k of grid point `point`: uniform on the sphere (shared with the benchmark's raw loop).
 inline glm::vec3 gridRayDirection(uint32_t k, uint32_t seed) { return uniformSphere(sobol2D(k, seed)); }
 inline uint32_t gridPointSeed(size_t point, uint64_t userSeed) { return seedFor(point, userSeed, 2); }
+
+// Whether p lies farther than D from the box of the block's triangles, so that every ray of length D from
+// it misses them (shared with the benchmark's plain loop). The margin, 1e-5 of D plus the box's largest
+// coordinate, covers the rounding of the float positions and unit directions many times over; false
+// for an unbounded D.
+inline bool beyondReach(const glm::vec3& p, const Box3& block, float D) {
+  if (!std::isfinite(D) || block.empty()) return false;
+  double d2 = 0.0, big = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    const double lo = block.lo[a], hi = block.hi[a], x = p[a];
+    const double e = x < lo ? lo - x : x > hi ? x - hi : 0.0;
+    d2 += e * e;
+    big = std::max({big, std::fabs(lo), std::fabs(hi)});
+  }
+  const double reach = double(D) + 1e-5 * (double(D) + big);
+  return d2 > reach * reach;
+}
 
 }  // namespace aobake
