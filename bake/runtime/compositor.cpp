@@ -106,15 +106,7 @@ OwnerTables gridPointOwners(const std::vector<CompositeBlock>& blocks, const std
   for (size_t i = 0; i < instances.size(); ++i) inverse[i] = glm::inverse(instances[i].transform);
   if (cache && cache->tables.size() != instances.size()) cache->tables.assign(instances.size(), nullptr);
   OwnerTables owners(instances.size());
-  auto ownersOf = [&](size_t j) {
-    if (!need[j]) return;
-    if (cache && cache->tables[j]) {
-      owners[j] = cache->tables[j];
-      return;
-    }
-    auto made = std::make_shared<GridOwners>();
-    owners[j] = made;
-    if (cache) cache->tables[j] = made;
+  auto fill = [&](size_t j, GridOwners& o) {
     const AoGrid* g = blocks[instances[j].block].grid;
     if (!g || !g->hasDirection || gridBoxes[j].empty()) return;
     std::vector<uint32_t> owner;  // per grid point: the instance, UINT32_MAX = none
@@ -166,7 +158,6 @@ OwnerTables gridPointOwners(const std::vector<CompositeBlock>& blocks, const std
           }
     }
     if (owner.empty()) return;
-    GridOwners& o = *made;
     for (uint32_t k : owner)
       if (k != UINT32_MAX) o.list.push_back(k);
     std::sort(o.list.begin(), o.list.end());
@@ -177,6 +168,17 @@ OwnerTables gridPointOwners(const std::vector<CompositeBlock>& blocks, const std
     }
     o.slot.resize(owner.size());
     for (size_t m = 0; m < owner.size(); ++m) o.slot[m] = owner[m] == UINT32_MAX ? 0 : o.slotOf(owner[m]);
+  };
+  auto ownersOf = [&](size_t j) {
+    if (!need[j]) return;
+    if (cache && cache->tables[j]) {
+      owners[j] = cache->tables[j];
+      return;
+    }
+    auto made = std::make_shared<GridOwners>();
+    fill(j, *made);
+    owners[j] = made;
+    if (cache) cache->tables[j] = made;  // only once complete: a call that throws leaves no partial table
   };
   parallelFor(parallel, instances.size(), 1, [&](size_t b, size_t e) {
     for (size_t j = b; j < e; ++j) ownersOf(j);
