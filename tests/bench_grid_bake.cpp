@@ -81,10 +81,9 @@ int main(int argc, char** argv) {
   }
   rtcReleaseScene(plain);
   size_t reached = 0;  // the points within reach of the block (beyondReach), which both cast from
-  for (size_t idx = 0; idx < N; ++idx)
-    reached += !beyondReach(glm::vec3(shape.position(int(idx % size_t(shape.res.x)), int((idx / size_t(shape.res.x)) % size_t(shape.res.y)),
-                                                     int(idx / (size_t(shape.res.x) * size_t(shape.res.y))))),
-                            scene.bounds(), D);
+  for (int k = 0; k < shape.res.z; ++k)
+    for (int j = 0; j < shape.res.y; ++j)
+      for (int i = 0; i < shape.res.x; ++i) reached += !beyondReach(glm::vec3(shape.position(i, j, k)), scene.bounds(), D);
   const double rays = double(reached) * samples;
   const double plainRate = rays / plainBest, bakeRate = double(bakeRays) / bakeBest;
   const int threads = tbb::this_task_arena::max_concurrency();

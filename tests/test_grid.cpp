@@ -117,14 +117,25 @@ TEST(GridBake, SphereWithFiniteDistanceMatchesItsTruncatedCap) {
         const double se = std::max(std::sqrt(exact * (1 - exact) / samples), 1.0 / samples);
         const double dev = std::fabs(r.rawA[idx] - exact);
         worst = std::max(worst, dev / se);
-        EXPECT_LE(dev, 5 * se) << "r = " << dist << " A = " << r.rawA[idx] << " exact " << exact;
+        EXPECT_LE(dev, 4 * se) << "r = " << dist << " A = " << r.rawA[idx] << " exact " << exact;
         reachFar += dist > R + 0.75 * D && exact > 0;
         ++checked;
       }
   EXPECT_GT(checked, 20000);
   EXPECT_GT(reachFar, 500);  // the last quarter of the reach, where the box's far points begin
-  EXPECT_GT(r.farPoints, g.points() / 5);
-  EXPECT_LT(r.rays, uint64_t(g.points() - r.farPoints + r.surfacePoints + 2 * r.sheetPoints + 1) * uint64_t(samples));
+  // The points that cast no ray are those farther than D from the box [-R, R]^3, counted here apart (the
+  // margin against rounding puts the few within 1e-4 of D on either side).
+  size_t beyond = 0, beyondOrAt = 0;
+  for (int k = 0; k < g.res.z; ++k)
+    for (int j = 0; j < g.res.y; ++j)
+      for (int i = 0; i < g.res.x; ++i) {
+        const glm::dvec3 p = g.position(i, j, k);
+        const double boxDist = glm::length(p - glm::clamp(p, glm::dvec3(-R), glm::dvec3(R)));
+        beyond += boxDist > D * (1 + 1e-4), beyondOrAt += boxDist > D * (1 - 1e-4);
+      }
+  EXPECT_GT(beyond, g.points() / 5);
+  EXPECT_GE(r.farPoints, beyond);
+  EXPECT_LE(r.farPoints, beyondOrAt);
   std::printf("finite-D sphere grid: %d points checked, worst |A - exact| %.2f standard errors, %zu of %zu points cast no ray\n",
               checked, worst, r.farPoints, g.points());
 }

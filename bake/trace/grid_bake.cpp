@@ -4,6 +4,7 @@
 #include "bake/trace/grid_bake.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 
@@ -130,15 +131,20 @@ GridBakeResult bakeGrid(const BlockScene& scene, const GridBakeOptions& opt, con
   if (!std::isfinite(spacing)) spacing = 0.0;
   r.onSurface.assign(N, 0);
   ProgressTracker tracker(progress, "grid", N);
+  std::atomic<size_t> farPoints{0};
   tbb::parallel_for(tbb::blocked_range<size_t>(0, N, 16), [&](const tbb::blocked_range<size_t>& range) {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RayPacket16 packet;
+    size_t far = 0;
     for (size_t idx = range.begin(); idx != range.end(); ++idx) {
       int i = int(idx % size_t(g.res.x)), j = int((idx / size_t(g.res.x)) % size_t(g.res.y)),
           k = int(idx / (size_t(g.res.x) * size_t(g.res.y)));
       glm::vec3 p(g.position(i, j, k));
-      if (beyondReach(p, scene.bounds(), tfar)) continue;  // A = 0, no direction, not interior: as set above
+      if (beyondReach(p, scene.bounds(), tfar)) {  // A = 0, no direction, not interior: as set above
+        ++far;
+        continue;
+      }
       PointTrace t = tracePoint(scene, ctx, packet, p, gridPointSeed(idx, opt.seed), samples, tfar, opt.insideProbes);
       // A point on one of the block's faces (a face on a grid plane: a slab's top at y = 0) is found
       // interior (its rays start on the surface, or float rounding put it just inside) and would be
@@ -168,13 +174,12 @@ GridBakeResult bakeGrid(const BlockScene& scene, const GridBakeOptions& opt, con
       if (g.hasDirection && len > 0) g.d[idx] = r.rawD[idx] = glm::vec3(t.dirSum / len);
       r.interior[idx] = isInterior(t, samples) ? 1 : 0;
     }
+    farPoints += far;
     tracker.add(range.size());
   });
   checkEmbree("tracing the grid's rays");
   for (uint8_t s : r.onSurface) r.surfacePoints += s == 1, r.sheetPoints += s == 2;
-  for (int k = 0; k < g.res.z; ++k)
-    for (int j = 0; j < g.res.y; ++j)
-      for (int i = 0; i < g.res.x; ++i) r.farPoints += beyondReach(glm::vec3(g.position(i, j, k)), scene.bounds(), tfar);
+  r.farPoints = farPoints;
   // Points on a face are traced again (and probed behind it), points on a sheet on both sides.
   r.rays = uint64_t(N - r.farPoints + r.surfacePoints + 2 * r.sheetPoints) * uint64_t(samples) +
            uint64_t(r.surfacePoints + r.sheetPoints) * uint64_t(std::min(samples, std::max(1, opt.insideProbes)));
