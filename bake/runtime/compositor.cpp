@@ -186,6 +186,212 @@ OwnerTables gridPointOwners(const std::vector<CompositeBlock>& blocks, const std
   return owners;
 }
 
+
+constexpr size_t kBatchTexels = size_t(1) << 20;  // texels of maps per batch of instances (4 MB of results)
+constexpr size_t kBatchInstances = 256;           // and at most this many instances
+
+// What every instance's setup reads: the call's inputs and what it derived from them.
+struct Neighbours {
+  const std::vector<CompositeBlock>& blocks;
+  const std::vector<CompositeInstance>& instances;
+  const std::vector<Box3>& gridBoxes;
+  const BoxIndex& index;
+  const OwnerTables& owners;
+  const std::vector<const GridFrame*>& frames;
+  const CompositeOptions& opt;
+};
+
+// One instance of a batch: its neighbours, its tiles with work and their counts, its result.
+struct InstanceJob {
+  const CompositeBlock* B = nullptr;
+  const BlockPrep* prep = nullptr;
+  glm::dmat3 normalToWorld{1.0};
+  std::vector<Neighbour> nbs;
+  std::vector<uint32_t> work;  // tiles with a surface texel (none without neighbours)
+  std::vector<uint64_t> evaluations, fallbacks, facing, behind;  // per tile of `work`
+  std::vector<uint8_t> reachedBy;  // per tile of `work` and neighbour: AO_j > 0 at one of its texels
+  InstanceComposite out;
+};
+
+// A thread's buffers for the tiles it composites.
+struct TileScratch {
+  std::vector<uint32_t> active;   // the tile's neighbours (indices into nbs)
+  std::vector<TileTexel> texels;  // the tile's surface texels
+};
+
+void prepareJob(InstanceJob& job, size_t i, const BlockPrep& prep, const Neighbours& c) {
+  static const GridOwners kNoOwners;
+  const CompositeInstance& inst = c.instances[i];
+  const CompositeBlock& B = c.blocks[inst.block];
+  const CompositeOptions& opt = c.opt;
+  const size_t N = size_t(B.width) * B.height;
+  job.B = &B, job.prep = &prep;
+  InstanceComposite& out = job.out;
+  out.instance = i;
+  out.visibility.assign(B.visibility, B.visibility + N);
+  if (opt.diagnostics) out.facing.assign(N, 0), out.occluders.assign(N, 0);
+  job.normalToWorld = glm::inverseTranspose(glm::dmat3(inst.transform));
+  std::vector<Neighbour>& nbs = job.nbs;
+  if (!prep.texelBounds.empty())
+    for (uint32_t j : c.index.overlapping(transformBox(prep.texelBounds, inst.transform))) {
+      if (j == i || c.gridBoxes[j].empty()) continue;
+      const CompositeInstance& other = c.instances[j];
+      const AoGrid* g = c.blocks[other.block].grid;
+      const glm::dmat4 rel = glm::inverse(other.transform) * inst.transform;
+      const double sim = similarityScale(glm::dmat3(other.transform));
+      const GridOwners& ow = c.owners[j] ? *c.owners[j] : kNoOwners;
+      nbs.push_back({j, g, c.frames[size_t(other.block)], rel, glm::inverseTranspose(glm::dmat3(rel)), glm::dmat3(other.transform),
+                     opt.lookupOffset * g->minSpacing(), ow.slot.empty() ? nullptr : ow.slot.data(), ow.slotOf(uint32_t(i)), sim,
+                     sim > 0 ? glm::transpose(glm::dmat3(other.transform)) / sim * job.normalToWorld : glm::dmat3(0.0)});
+    }
+  // Tiles of kTile x kTile texels: each is looked up in the neighbours whose grid box its texels can
+  // reach (most texel-neighbour pairs of a level lie outside the neighbour's box).
+  for (size_t tile = 0; tile < prep.tileBoxes.size() && !nbs.empty(); ++tile)
+    if (!prep.tileBoxes[tile].empty()) job.work.push_back(uint32_t(tile));
+  const size_t W = job.work.size();
+  job.evaluations.assign(W, 0), job.fallbacks.assign(W, 0), job.facing.assign(W, 0), job.behind.assign(W, 0);
+  job.reachedBy.assign(W * nbs.size(), 0);
+}
+
+// Tile job.work[w]: its surface texels, then the neighbours one at a time over all of them, so every
+// texel's product still runs over its neighbours in index order, with one neighbour's constants at hand.
+void compositeTile(InstanceJob& job, size_t w, const CompositeOptions& opt, TileScratch& scratch) {
+  const CompositeBlock& B = *job.B;
+  const std::vector<Neighbour>& nbs = job.nbs;
+  const int tilesX = (B.width + kTile - 1) / kTile;
+  const uint32_t tile = job.work[w];
+  const int tx = int(tile % uint32_t(tilesX)), ty = int(tile / uint32_t(tilesX));
+  std::vector<uint32_t>& active = scratch.active;
+  std::vector<TileTexel>& texels = scratch.texels;
+  active.clear();
+  for (size_t k = 0; k < nbs.size(); ++k)
+    if (mayReach(job.prep->tileBoxes[tile], nbs[k].toNeighbour, nbs[k].grid->bounds)) active.push_back(uint32_t(k));
+  if (active.empty()) return;
+  uint64_t evals = 0, fallbacks = 0, facing = 0, behind = 0;
+  const glm::dmat3& normalToWorld = job.normalToWorld;
+  texels.clear();
+  for (int y = ty * kTile; y < std::min(B.height, (ty + 1) * kTile); ++y)
+    for (int x = tx * kTile; x < std::min(B.width, (tx + 1) * kTile); ++x) {
+      const size_t t = size_t(y) * B.width + x;
+      if (!B.surface[t]) continue;
+      TileTexel T;
+      T.t = t, T.p = glm::dvec3(B.position[t]), T.n = glm::dvec3(B.normal[t]);
+      T.nw = normalToWorld * T.n;
+      const double nl = glm::length(T.nw);
+      T.inl = nl > 0 ? 1.0 / nl : 0.0;
+      T.nw *= T.inl;
+      T.v = B.visibility[t];
+      texels.push_back(T);
+    }
+  for (const uint32_t k : active) {
+    const Neighbour& nb = nbs[k];
+    // AO_j of a grid sample: T_clip(n_w . d_w, A) (cone), or A (simple, or a grid without d).
+    const bool cone = opt.model == OcclusionModel::Cone && nb.grid->hasDirection;
+    for (TileTexel& T : texels) {
+      // toNeighbour * (p, 1) without its last row, summed as glm sums a matrix-vector product.
+      const glm::dmat4& m = nb.toNeighbour;
+      const glm::dvec3 q = (glm::dvec3(m[0]) * T.p.x + glm::dvec3(m[1]) * T.p.y) + (glm::dvec3(m[2]) * T.p.z + glm::dvec3(m[3]));
+      const glm::dvec3 nInJ = nb.similarity > 0 ? (nb.normalInJ * T.n) * T.inl : glm::dvec3(0.0);
+      auto cosine = [&](const GridSample& g) {
+        if (nb.similarity > 0) return glm::dot(nInJ, glm::dvec3(g.d));
+        const glm::dvec3 dw = nb.dirToWorld * glm::dvec3(g.d);
+        const double dl = glm::length(dw);
+        return dl > 0 ? glm::dot(T.nw, dw / dl) : 0.0;
+      };
+      auto occlusion = [&](float A, double c) -> double {
+        if (!(A > 0.0f)) return 0.0;
+        if (!cone) return A;
+        return opt.tclipTable ? tclipTableBilinear(*opt.tclipTable, opt.tclipSize, c, A) : tclipFast(c, A);
+      };
+      GridSample plain;
+      double ao;
+      if (opt.lookup == GridLookup::Plain) {
+        if (!nb.grid->sample(q, plain.A, plain.d)) continue;
+        ao = occlusion(plain.A, cone ? cosine(plain) : 0.0);
+      } else {
+        // The receiver's normal in j's block space: with a similarity, n_w rotated back (unit).
+        glm::dvec3 nj = nInJ;
+        if (!(nb.similarity > 0)) {
+          nj = nb.normalToNeighbour * T.n;
+          const double njl = glm::length(nj);
+          nj = njl > 0 ? nj / njl : glm::dvec3(0.0);
+        }
+        // j's geometry wholly behind the receiver's tangent plane (or in it) occludes nothing of its
+        // hemisphere: AO_j = 0 exactly, without a lookup (the largest (x - q) . n over j's block box).
+        // Counted as an evaluation only inside j's grid box, as a lookup would be.
+        const GridFrame& F = *nb.frame;
+        if (!(q.x >= F.lo[0] && q.x <= F.hi[0] && q.y >= F.lo[1] && q.y <= F.hi[1] && q.z >= F.lo[2] &&
+              q.z <= F.hi[2]))
+          continue;
+        if (F.hasBlockBox &&
+            (F.blockCentre[0] - q.x) * nj.x + (F.blockCentre[1] - q.y) * nj.y + (F.blockCentre[2] - q.z) * nj.z +
+                    F.blockHalf[0] * std::fabs(nj.x) + F.blockHalf[1] * std::fabs(nj.y) + F.blockHalf[2] * std::fabs(nj.z) <=
+                0.0) {
+          ++evals, ++behind;
+          continue;
+        }
+        GridSample plane;
+        const PlaneLookup how = nb.grid->samplePlane(*nb.frame, q, nj, nb.offset, plane, plain, nb.owner, nb.self);
+        if (how == PlaneLookup::Outside) continue;
+        const double cPlain = cone ? cosine(plain) : 0.0;
+        if (how == PlaneLookup::Plane) {
+          // Leaving out the corners behind the plane may only take away occlusion (that of the
+          // half-space the receiver cannot see): where the corners in front are darker than the
+          // plain lookup (nearer an occluder the receiver faces, e.g. a table's underside over a
+          // floor), the plain value is the better estimate. T_clip grows with A and with c, so
+          // one evaluation decides when both grow or both shrink.
+          const double cPlane = cone ? cosine(plane) : 0.0;
+          if (plane.A >= plain.A && cPlane >= cPlain) ao = occlusion(plain.A, cPlain);
+          else if (plane.A <= plain.A && cPlane <= cPlain) ao = occlusion(plane.A, cPlane);
+          else {
+            // Both are needed unless the first is 0 (its cone lies wholly below the receiver's horizon).
+            const double first = occlusion(plane.A, cPlane);
+            ao = first > 0.0 ? std::min(first, occlusion(plain.A, cPlain)) : first;
+          }
+        } else {
+          ao = occlusion(plain.A, cPlain);
+          if (how == PlaneLookup::Facing) {
+            ++facing;
+            if (opt.diagnostics) job.out.facing[T.t] = uint8_t(std::min(255, job.out.facing[T.t] + 1));
+          } else {
+            ++fallbacks;
+          }
+        }
+      }
+      ++evals;
+      if (ao > 0) {
+        T.v *= 1.0 - std::min(ao, 1.0);
+        job.reachedBy[w * nbs.size() + k] = 1;
+        if (opt.diagnostics) job.out.occluders[T.t] = uint8_t(std::min(255, job.out.occluders[T.t] + 1));
+      }
+    }
+  }
+  for (const TileTexel& T : texels) job.out.visibility[T.t] = float(T.v);
+  job.evaluations[w] = evals, job.fallbacks[w] = fallbacks, job.facing[w] = facing, job.behind[w] = behind;
+}
+
+// The instance's totals, the neighbours that reached it, its changed texels and darkest covered texel.
+void finishJob(InstanceJob& job) {
+  InstanceComposite& out = job.out;
+  const CompositeBlock& B = *job.B;
+  const size_t K = job.nbs.size();
+  std::vector<uint8_t> reached(K, 0);
+  for (size_t w = 0; w < job.work.size(); ++w) {
+    out.evaluations += job.evaluations[w];
+    out.planeFallbacks += job.fallbacks[w];
+    out.facingLookups += job.facing[w];
+    out.behindPlane += job.behind[w];
+    for (size_t k = 0; k < K; ++k) reached[k] |= job.reachedBy[w * K + k];
+  }
+  for (size_t k = 0; k < K; ++k)
+    if (reached[k]) out.neighbours.push_back(job.nbs[k].instance);
+  const size_t N = size_t(B.width) * B.height;
+  for (size_t t = 0; t < N; ++t) {
+    out.changedTexels += out.visibility[t] != B.visibility[t];
+    if (B.covered[t]) out.minV = std::min(out.minV, out.visibility[t]);
+  }
+}
+
 }  // namespace
 
 BlockPrep::BlockPrep(const CompositeBlock& B) {
@@ -277,7 +483,6 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
   const OwnerTables owners = opt.lookup == GridLookup::Plane
                                  ? gridPointOwners(blocks, preps, instances, gridBoxes, index, need, opt.ownerCache, opt.parallel)
                                  : OwnerTables(instances.size());
-  static const GridOwners kNoOwners;
   // Per block grid that the composited instances can read: its lookup frame (packed points), the
   // caller's or made here once.
   std::vector<const GridFrame*> frames(blocks.size(), nullptr);
@@ -294,175 +499,47 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
       }
     });
   }
+  // Instances are composited in batches (about kBatchTexels texels of maps): each batch's setup, then all
+  // of its tiles in one parallel loop (no fork and join per instance: a level of small maps kept the
+  // threads waiting between instances), then its results go to the sink in ascending order. Memory stays
+  // at one batch of maps.
   size_t totalTiles = 0;  // progress counts tiles
   for (size_t i : order) totalTiles += preps[size_t(instances[i].block)]->tileBoxes.size();
   ProgressTracker tracker(progress, "assembly", totalTiles);
-
-  for (size_t i : order) {
-    const CompositeInstance& inst = instances[i];
-    const CompositeBlock& B = blocks[inst.block];
-    const size_t N = size_t(B.width) * B.height;
-    InstanceComposite out;
-    out.instance = i;
-    out.visibility.assign(B.visibility, B.visibility + N);
-    if (opt.diagnostics) out.facing.assign(N, 0), out.occluders.assign(N, 0);
-
-    const glm::dmat3 normalToWorld = glm::inverseTranspose(glm::dmat3(inst.transform));
-    std::vector<Neighbour> nbs;
-    const BlockPrep& prep = *preps[size_t(inst.block)];
-    if (!prep.texelBounds.empty())
-      for (uint32_t j : index.overlapping(transformBox(prep.texelBounds, inst.transform))) {
-        if (j == i || gridBoxes[j].empty()) continue;
-        const CompositeInstance& other = instances[j];
-        const AoGrid* g = blocks[other.block].grid;
-        const glm::dmat4 rel = glm::inverse(other.transform) * inst.transform;
-        const double sim = similarityScale(glm::dmat3(other.transform));
-        const GridOwners& ow = owners[j] ? *owners[j] : kNoOwners;
-        nbs.push_back({j, g, frames[size_t(other.block)], rel, glm::inverseTranspose(glm::dmat3(rel)), glm::dmat3(other.transform),
-                       opt.lookupOffset * g->minSpacing(), ow.slot.empty() ? nullptr : ow.slot.data(), ow.slotOf(uint32_t(i)), sim,
-                       sim > 0 ? glm::transpose(glm::dmat3(other.transform)) / sim * normalToWorld : glm::dmat3(0.0)});
-      }
-    // Tiles of kTile x kTile texels: each is looked up in the neighbours whose grid box its texels can
-    // reach (most texel-neighbour pairs of a level lie outside the neighbour's box). The tiles with
-    // work run in parallel; every texel's product still runs over its neighbours in index order.
-    const std::vector<Box3>& tiles = prep.tileBoxes;
-    const int tilesX = (B.width + kTile - 1) / kTile;
-    std::vector<uint32_t> work;  // tiles with a surface texel
-    for (size_t tile = 0; tile < tiles.size() && !nbs.empty(); ++tile)
-      if (!tiles[tile].empty()) work.push_back(uint32_t(tile));
-    std::vector<uint64_t> tileEvaluations(work.size(), 0), tileFallbacks(work.size(), 0), tileFacing(work.size(), 0),
-        tileBehind(work.size(), 0);
-    std::vector<uint8_t> reachedBy(work.size() * nbs.size(), 0);
-    parallelFor(opt.parallel, work.size(), 1, [&](size_t workBegin, size_t workEnd) {
-      std::vector<uint32_t> active;  // the tile's neighbours (indices into nbs)
-      std::vector<TileTexel> texels;  // the tile's surface texels
-      for (size_t w = workBegin; w != workEnd; ++w) {
-        const int tx = int(work[w] % uint32_t(tilesX)), ty = int(work[w] / uint32_t(tilesX));
-        active.clear();
-        for (size_t k = 0; k < nbs.size(); ++k)
-          if (mayReach(tiles[work[w]], nbs[k].toNeighbour, nbs[k].grid->bounds)) active.push_back(uint32_t(k));
-        if (active.empty()) continue;
-        uint64_t evals = 0, fallbacks = 0, facing = 0, behind = 0;
-        // The tile's surface texels, then the neighbours one at a time over all of them: each texel's
-        // product still runs over its neighbours in index order, with one neighbour's constants at hand.
-        texels.clear();
-        for (int y = ty * kTile; y < std::min(B.height, (ty + 1) * kTile); ++y)
-          for (int x = tx * kTile; x < std::min(B.width, (tx + 1) * kTile); ++x) {
-            const size_t t = size_t(y) * B.width + x;
-            if (!B.surface[t]) continue;
-            TileTexel T;
-            T.t = t, T.p = glm::dvec3(B.position[t]), T.n = glm::dvec3(B.normal[t]);
-            T.nw = normalToWorld * T.n;
-            const double nl = glm::length(T.nw);
-            T.inl = nl > 0 ? 1.0 / nl : 0.0;
-            T.nw *= T.inl;
-            T.v = B.visibility[t];
-            texels.push_back(T);
-          }
-        for (const uint32_t k : active) {
-          const Neighbour& nb = nbs[k];
-          // AO_j of a grid sample: T_clip(n_w . d_w, A) (cone), or A (simple, or a grid without d).
-          const bool cone = opt.model == OcclusionModel::Cone && nb.grid->hasDirection;
-          for (TileTexel& T : texels) {
-            // toNeighbour * (p, 1) without its last row, summed as glm sums a matrix-vector product.
-            const glm::dmat4& m = nb.toNeighbour;
-            const glm::dvec3 q = (glm::dvec3(m[0]) * T.p.x + glm::dvec3(m[1]) * T.p.y) + (glm::dvec3(m[2]) * T.p.z + glm::dvec3(m[3]));
-            const glm::dvec3 nInJ = nb.similarity > 0 ? (nb.normalInJ * T.n) * T.inl : glm::dvec3(0.0);
-            auto cosine = [&](const GridSample& g) {
-              if (nb.similarity > 0) return glm::dot(nInJ, glm::dvec3(g.d));
-              const glm::dvec3 dw = nb.dirToWorld * glm::dvec3(g.d);
-              const double dl = glm::length(dw);
-              return dl > 0 ? glm::dot(T.nw, dw / dl) : 0.0;
-            };
-            auto occlusion = [&](float A, double c) -> double {
-              if (!(A > 0.0f)) return 0.0;
-              if (!cone) return A;
-              return opt.tclipTable ? tclipTableBilinear(*opt.tclipTable, opt.tclipSize, c, A) : tclipFast(c, A);
-            };
-            GridSample plain;
-            double ao;
-            if (opt.lookup == GridLookup::Plain) {
-              if (!nb.grid->sample(q, plain.A, plain.d)) continue;
-              ao = occlusion(plain.A, cone ? cosine(plain) : 0.0);
-            } else {
-              // The receiver's normal in j's block space: with a similarity, n_w rotated back (unit).
-              glm::dvec3 nj = nInJ;
-              if (!(nb.similarity > 0)) {
-                nj = nb.normalToNeighbour * T.n;
-                const double njl = glm::length(nj);
-                nj = njl > 0 ? nj / njl : glm::dvec3(0.0);
-              }
-              // j's geometry wholly behind the receiver's tangent plane (or in it) occludes nothing of its
-              // hemisphere: AO_j = 0 exactly, without a lookup (the largest (x - q) . n over j's block box).
-              // Counted as an evaluation only inside j's grid box, as a lookup would be.
-              const GridFrame& F = *nb.frame;
-              if (!(q.x >= F.lo[0] && q.x <= F.hi[0] && q.y >= F.lo[1] && q.y <= F.hi[1] && q.z >= F.lo[2] &&
-                    q.z <= F.hi[2]))
-                continue;
-              if (F.hasBlockBox &&
-                  (F.blockCentre[0] - q.x) * nj.x + (F.blockCentre[1] - q.y) * nj.y + (F.blockCentre[2] - q.z) * nj.z +
-                          F.blockHalf[0] * std::fabs(nj.x) + F.blockHalf[1] * std::fabs(nj.y) + F.blockHalf[2] * std::fabs(nj.z) <=
-                      0.0) {
-                ++evals, ++behind;
-                continue;
-              }
-              GridSample plane;
-              const PlaneLookup how = nb.grid->samplePlane(*nb.frame, q, nj, nb.offset, plane, plain, nb.owner, nb.self);
-              if (how == PlaneLookup::Outside) continue;
-              const double cPlain = cone ? cosine(plain) : 0.0;
-              if (how == PlaneLookup::Plane) {
-                // Leaving out the corners behind the plane may only take away occlusion (that of the
-                // half-space the receiver cannot see): where the corners in front are darker than the
-                // plain lookup (nearer an occluder the receiver faces, e.g. a table's underside over a
-                // floor), the plain value is the better estimate. T_clip grows with A and with c, so
-                // one evaluation decides when both grow or both shrink.
-                const double cPlane = cone ? cosine(plane) : 0.0;
-                if (plane.A >= plain.A && cPlane >= cPlain) ao = occlusion(plain.A, cPlain);
-                else if (plane.A <= plain.A && cPlane <= cPlain) ao = occlusion(plane.A, cPlane);
-                else {
-                  // Both are needed unless the first is 0 (its cone lies wholly below the receiver's horizon).
-                  const double first = occlusion(plane.A, cPlane);
-                  ao = first > 0.0 ? std::min(first, occlusion(plain.A, cPlain)) : first;
-                }
-              } else {
-                ao = occlusion(plain.A, cPlain);
-                if (how == PlaneLookup::Facing) {
-                  ++facing;
-                  if (opt.diagnostics) out.facing[T.t] = uint8_t(std::min(255, out.facing[T.t] + 1));
-                } else {
-                  ++fallbacks;
-                }
-              }
-            }
-            ++evals;
-            if (ao > 0) {
-              T.v *= 1.0 - std::min(ao, 1.0);
-              reachedBy[w * nbs.size() + k] = 1;
-              if (opt.diagnostics) out.occluders[T.t] = uint8_t(std::min(255, out.occluders[T.t] + 1));
-            }
-          }
-        }
-        for (const TileTexel& T : texels) out.visibility[T.t] = float(T.v);
-        tileEvaluations[w] = evals, tileFallbacks[w] = fallbacks, tileFacing[w] = facing, tileBehind[w] = behind;
+  const Neighbours neighbours{blocks, instances, gridBoxes, index, owners, frames, opt};
+  std::vector<InstanceJob> jobs;
+  std::vector<size_t> firstWork;  // per job of the batch, the index of its first tile in the batch's loop
+  for (size_t next = 0; next < order.size();) {
+    size_t batchEnd = next, texels = 0;
+    while (batchEnd < order.size() && (batchEnd == next || (texels < kBatchTexels && batchEnd - next < kBatchInstances))) {
+      const CompositeBlock& B = blocks[instances[order[batchEnd]].block];
+      texels += size_t(B.width) * size_t(B.height);
+      ++batchEnd;
+    }
+    jobs.clear();
+    jobs.resize(batchEnd - next);
+    parallelFor(opt.parallel, jobs.size(), 1, [&](size_t b, size_t e) {
+      for (size_t k = b; k < e; ++k) prepareJob(jobs[k], order[next + k], *preps[size_t(instances[order[next + k]].block)], neighbours);
+    });
+    firstWork.assign(jobs.size() + 1, 0);
+    for (size_t k = 0; k < jobs.size(); ++k) firstWork[k + 1] = firstWork[k] + jobs[k].work.size();
+    parallelFor(opt.parallel, firstWork.back(), 1, [&](size_t workBegin, size_t workEnd) {
+      TileScratch scratch;
+      size_t k = size_t(std::upper_bound(firstWork.begin(), firstWork.end(), workBegin) - firstWork.begin()) - 1;
+      for (size_t f = workBegin; f != workEnd; ++f) {
+        while (f >= firstWork[k + 1]) ++k;
+        compositeTile(jobs[k], f - firstWork[k], opt, scratch);
       }
       tracker.add(workEnd - workBegin);
     });
-    tracker.add(tiles.size() - work.size());
-    std::vector<uint8_t> reached(nbs.size(), 0);
-    for (size_t w = 0; w < work.size(); ++w) {
-      out.evaluations += tileEvaluations[w];
-      out.planeFallbacks += tileFallbacks[w];
-      out.facingLookups += tileFacing[w];
-      out.behindPlane += tileBehind[w];
-      for (size_t k = 0; k < nbs.size(); ++k) reached[k] |= reachedBy[w * nbs.size() + k];
+    parallelFor(opt.parallel, jobs.size(), 1, [&](size_t b, size_t e) {
+      for (size_t k = b; k < e; ++k) finishJob(jobs[k]);
+    });
+    for (InstanceJob& job : jobs) {
+      tracker.add(job.prep->tileBoxes.size() - job.work.size());
+      sink(std::move(job.out));
     }
-    for (size_t k = 0; k < nbs.size(); ++k)
-      if (reached[k]) out.neighbours.push_back(nbs[k].instance);
-    for (size_t t = 0; t < N; ++t) {
-      out.changedTexels += out.visibility[t] != B.visibility[t];
-      if (B.covered[t]) out.minV = std::min(out.minV, out.visibility[t]);
-    }
-    sink(std::move(out));
+    next = batchEnd;
   }
 }
 

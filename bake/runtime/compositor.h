@@ -16,7 +16,7 @@
 //          lies wholly behind the receiver's tangent plane, AO_j = 0 without a lookup
 //   V_new = V_self * prod_j (1 - AO_j)        (exact only for independent occluders)
 // Candidates come from an AABB tree over the instances' world grid boxes, so the cost grows with
-// texels x nearby neighbours, not with instances squared. Texels run in parallel (the caller's ParallelFor hook, or TBB); every texel's
+// texels x nearby neighbours, not with instances squared. Tiles of texels run in parallel (the caller's ParallelFor hook, or TBB); every texel's
 // product runs over its neighbours in index order, so results are bit-identical for any thread count.
 // No Embree dependency: an engine can link this (with ao_grid and tclip) to composite at load time.
 #pragma once
@@ -137,8 +137,10 @@ struct InstanceComposite {
 // World-space box of a block-space box under a transform.
 Box3 transformBox(const Box3& b, const glm::dmat4& m);
 
-// Composites every instance (or CompositeOptions::only) in index order, calling `sink` with each result (then dropped, so memory
-// stays at one map). Throws InterruptedError.
+// Composites every instance (or CompositeOptions::only) in index order, calling `sink` with each result (then dropped):
+// in batches of instances (about 2^20 texels of maps, at most 256 instances) whose tiles run in one parallel loop, so
+// memory stays at one batch of maps. `sink` is called from the calling thread, in ascending instance order. Throws
+// InterruptedError.
 void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector<CompositeInstance>& instances,
                     const CompositeOptions& opt, const std::function<void(InstanceComposite&&)>& sink,
                     const ProgressFn& progress = {});
