@@ -1064,6 +1064,64 @@ TEST(SamplePlane, PackedKernelMatchesItsDefinition) {
   EXPECT_GT(cases[int(PlaneLookup::Outside)], 1000);
 }
 
+TEST(SamplePlane, CacheGivesTheSameBits) {
+  // Runs of receivers in one grid cell with one normal (a flat face's texels), as the compositor looks
+  // them up with a PlaneLookupCache, between which the cell, the normal, the owner table, the receiver's
+  // number or the grid changes: every lookup with the cache must give the bits of the same lookup
+  // without it (a cache that missed any of those changes would keep the wrong corners).
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  AoGrid g[2];
+  std::vector<uint8_t> owner[2];
+  for (AoGrid& h : g) {
+    h.res = {6, 4, 5};
+    h.bounds.lo = glm::vec3(-1.0f, 0.0f, -0.5f), h.bounds.hi = glm::vec3(1.5f, 0.8f, 0.7f);
+    h.A.resize(h.points()), h.d.resize(h.points());
+  }
+  for (int i = 0; i < 2; ++i) {
+    owner[i].assign(g[i].points(), 0);
+    for (size_t m = 0; m < g[i].points(); ++m) {
+      g[i].A[m] = float(U(rng));
+      g[i].d[m] = glm::normalize(glm::vec3(float(U(rng) - 0.5), float(U(rng) - 0.5), float(U(rng) - 0.5)));
+      if (U(rng) < 0.08) g[i].d[m] = glm::vec3(0.0f);
+      if (U(rng) < 0.3) owner[i][m] = uint8_t(1 + int(U(rng) * 3));
+    }
+  }
+  const GridFrame frame[2] = {GridFrame(g[0]), GridFrame(g[1])};
+  auto same = [](const GridSample& a, const GridSample& b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  PlaneLookupCache cache;
+  int lookups = 0, inCell = 0;
+  glm::dvec3 p0(0.0), n(0.0, 1.0, 0.0);
+  int grid = 0, self = 2;
+  const uint8_t* own = nullptr;
+  for (int run = 0; run < 3000; ++run) {
+    // What changes between runs: the cell (always), and one of normal, owner table, number, grid.
+    p0 = glm::dvec3(-1.0 + 2.3 * U(rng), 0.05 + 0.7 * U(rng), -0.45 + 1.1 * U(rng));
+    switch (run % 5) {
+      case 0: n = glm::normalize(glm::dvec3(U(rng) - 0.5, U(rng) - 0.5, U(rng) - 0.5)); break;
+      case 1: own = own ? nullptr : owner[grid].data(); break;
+      case 2: self = 1 + (self % 3); break;
+      case 3: grid = 1 - grid, own = own ? owner[grid].data() : nullptr; break;
+      default: break;  // only the cell
+    }
+    for (int t = 0; t < 8; ++t) {
+      // Texels a few millimetres apart, most in p0's cell; some runs keep the normal and move on.
+      const glm::dvec3 p = p0 + 0.004 * glm::dvec3(U(rng), U(rng), U(rng));
+      const double offset = t == 5 ? 0.05 : 0.0;  // an offset lookup does not use the cache
+      GridSample plane, plain, wantPlane, wantPlain;
+      const PlaneLookup how = g[grid].samplePlane(frame[grid], p, n, offset, plane, plain, own, uint8_t(self), &cache);
+      const PlaneLookup want = g[grid].samplePlane(frame[grid], p, n, offset, wantPlane, wantPlain, own, uint8_t(self));
+      ASSERT_EQ(int(how), int(want)) << "run " << run << " texel " << t;
+      ASSERT_TRUE(same(plain, wantPlain)) << "run " << run << " texel " << t;
+      ASSERT_TRUE(same(plane, wantPlane)) << "run " << run << " texel " << t;
+      ++lookups;
+      inCell += how != PlaneLookup::Outside && offset == 0.0 && t > 0;
+    }
+  }
+  std::printf("  %d lookups, %d after another in the same run\n", lookups, inCell);
+  EXPECT_GT(inCell, 15000);
+}
+
 TEST(SamplePlane, FloatLanesAgreeBitForBit) {
   // The lanes the corner sums use (vector extensions here) and the plain struct other compilers get:
   // the same multiply-add chain over random values gives the same bits in every lane.

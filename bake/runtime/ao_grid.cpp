@@ -165,6 +165,91 @@ bool cornerSumsFor(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& y,
   return true;
 }
 
+// cornerSumsFor<true, kOwner> (the plain and plane samples at one point) with what the cell and normal
+// share kept in `cache`: the same operations in the same order on the same values, so the same sums.
+template <bool kOwner>
+void cornerSumsCached(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& p, const glm::dvec3& n,
+                      const uint8_t* owner, uint8_t self, PlaneLookupCache& cache, CornerSums& s) {
+  double w[3][2], u[3];
+  int f[3];
+  for (int a = 0; a < 3; ++a) {
+    if (F.multi[a]) {
+      u[a] = std::clamp((x[a] - F.lo[a]) * F.scale[a], 0.0, F.last[a]);
+      f[a] = std::min(int(u[a]), F.lastCell[a]);
+    } else {
+      u[a] = 0.0, f[a] = 0;
+    }
+  }
+  if (cache.frame != &F || cache.owner != owner || cache.self != self || cache.cell[0] != f[0] || cache.cell[1] != f[1] ||
+      cache.cell[2] != f[2] || !(cache.n[0] == n[0] && cache.n[1] == n[1] && cache.n[2] == n[2])) {
+    cache.frame = &F, cache.owner = owner, cache.self = self;
+    size_t off[3][2];
+    for (int a = 0; a < 3; ++a) {
+      cache.cell[a] = f[a], cache.n[a] = n[a];
+      if (F.multi[a]) {
+        off[a][0] = size_t(f[a]) * F.stride[a], off[a][1] = off[a][0] + F.stride[a];
+        cache.cornerAt[a][0] = F.lo[a] + double(f[a]) * F.h[a], cache.cornerAt[a][1] = F.lo[a] + double(f[a] + 1) * F.h[a];
+      } else {
+        off[a][0] = off[a][1] = 0;
+        cache.cornerAt[a][0] = cache.cornerAt[a][1] = 0.0;
+      }
+    }
+    const float nf[3] = {float(n[0]), float(n[1]), float(n[2])};
+    cache.kept = cache.towards = 0;
+    for (int k = 0; k < 8; ++k) {
+      const size_t idx = off[0][k & 1] + off[1][(k >> 1) & 1] + off[2][k >> 2];
+      const float* q = F.packed.data() + 8 * idx;
+      cache.corner[k] = q;
+      if (!kOwner || owner[idx] == 0 || owner[idx] == self) cache.kept |= uint8_t(1u << k);
+      if (q[1] * nf[0] + q[2] * nf[1] + q[3] * nf[2] >= 0.5f) cache.towards |= uint8_t(1u << k);
+    }
+  }
+  double da[3][2];
+  for (int a = 0; a < 3; ++a) {
+    if (F.multi[a]) {
+      w[a][0] = 1.0 - (u[a] - f[a]), w[a][1] = u[a] - f[a];
+      da[a][0] = (cache.cornerAt[a][0] - p[a]) * n[a], da[a][1] = (cache.cornerAt[a][1] - p[a]) * n[a];
+    } else {
+      w[a][0] = 1.0, w[a][1] = 0.0;
+      da[a][0] = da[a][1] = 0.0;
+    }
+  }
+  float wXY[4], wZ[2] = {float(w[2][0]), float(w[2][1])};
+  double daXY[4];
+  for (int l = 0; l < 4; ++l) {
+    const int b0 = l & 1, b1 = l >> 1;
+    wXY[l] = float(w[0][b0] * w[1][b1]);
+    daXY[l] = da[0][b0] + da[1][b1];
+  }
+  F4 all{}, front{};
+  float allW = 0.0f, frontW = 0.0f, frontA = 0.0f;
+  const unsigned kept = cache.kept, towards = cache.towards;
+#if defined(__clang__)
+#pragma clang loop unroll(full)
+#elif defined(__GNUC__)
+#pragma GCC unroll 8
+#endif
+  for (int k = 0; k < 8; ++k) {
+    const int l = k & 3, b2 = k >> 2;
+    float w1 = wXY[l] * wZ[b2];
+    if constexpr (kOwner) {
+      if (!((kept >> k) & 1u)) w1 = 0.0f;  // inside a third instance
+      allW += w1;
+    }
+    const float* q = cache.corner[k];
+    float vf = w1;
+    if (!(daXY[l] + da[2][b2] >= F.tolerance) && !((towards >> k) & 1u)) vf = 0.0f;
+    all = all + loadLanes<F4>(q) * w1;
+    front = front + loadLanes<F4>(q + 4) * vf;
+    frontW += vf, frontA += vf * q[0];
+  }
+  s.allA = all[0], s.frontA = frontA, s.frontW = frontW;
+  s.allW = allW, s.planeW = allW;
+  s.allD = glm::dvec3(all[1], all[2], all[3]);
+  s.frontD = glm::dvec3(front[0], front[1], front[2]);
+  s.facing = front[3] > 0.0f;
+}
+
 // A sum of corner directions made unit, in float (the sums were made in float), or 0 when it is
 // shorter than 1e-12.
 glm::vec3 unitOrZero(const glm::dvec3& sum) {
@@ -264,7 +349,8 @@ PlaneLookup AoGrid::samplePlane(const glm::dvec3& p, const glm::dvec3& n, double
 }
 
 PlaneLookup AoGrid::samplePlane(const GridFrame& F, const glm::dvec3& p, const glm::dvec3& n, double offset,
-                                GridSample& plane, GridSample& plain, const uint8_t* owner, uint8_t self) const {
+                                GridSample& plane, GridSample& plain, const uint8_t* owner, uint8_t self,
+                                PlaneLookupCache* cache) const {
   plane = plain = GridSample{};
   if (points() == 0) return PlaneLookup::Outside;
   for (int a = 0; a < 3; ++a)
@@ -276,7 +362,10 @@ PlaneLookup AoGrid::samplePlane(const GridFrame& F, const glm::dvec3& p, const g
   // offset, and for most lookups with one below a cell), else one pass each.
   CornerSums at, other;
   const CornerSums* atQ = &at;
-  if (!cornerSums(F, p, q, p, n, owner, self, at)) {
+  if (cache && q == p) {
+    if (owner) cornerSumsCached<true>(F, p, p, n, owner, self, *cache, at);
+    else cornerSumsCached<false>(F, p, p, n, owner, self, *cache, at);
+  } else if (!cornerSums(F, p, q, p, n, owner, self, at)) {
     cornerSums(F, p, p, p, n, owner, self, at);
     cornerSums(F, q, q, p, n, owner, self, other);
     atQ = &other;

@@ -47,6 +47,24 @@ struct GridFrame {
   double blockCentre[3], blockHalf[3];
 };
 
+// What a run of plane lookups in one grid can reuse between receivers that fall in one grid cell with one
+// normal (the texels of a flat face, which lie many to a cell): the cell's corners in the packed points,
+// which of them lie inside a third instance (`owner`), which point into the receiver's half-space, and the
+// corners' coordinates. A lookup given one (samplePlane) reuses it when its frame, owner table, receiver
+// number, cell and normal are the ones it holds, and refills it otherwise, so the results are the same
+// bit for bit as without it. Not shared between threads (one per thread, or per loop body).
+struct PlaneLookupCache {
+  const GridFrame* frame = nullptr;
+  const uint8_t* owner = nullptr;
+  uint8_t self = 0;
+  int cell[3] = {-1, -1, -1};
+  double n[3] = {0.0, 0.0, 0.0};
+  const float* corner[8] = {};  // packed point of corner k (bit a of k = +1 along axis a)
+  double cornerAt[3][2] = {};   // per axis the corners' coordinate (block space)
+  uint8_t kept = 0;             // bit k: corner k is not inside a third instance
+  uint8_t towards = 0;          // bit k: corner k's occluded direction has d . n >= 1/2
+};
+
 struct AoGrid {
   glm::ivec3 res{0};            // points along x, y, z (>= 1 each)
   Box3 bounds;                  // block space, metres
@@ -99,8 +117,11 @@ struct AoGrid {
                           GridSample& plain, const uint8_t* owner = nullptr, uint8_t self = 0) const;
   // The overload above makes a GridFrame on every call (it packs every grid point: O(points)), so it
   // suits one-off lookups; callers that look up often make the frame once and pass it here.
+  // `cache` (optional) carries what a lookup in the same cell with the same normal can reuse (see
+  // PlaneLookupCache); it serves lookups without an offset.
   PlaneLookup samplePlane(const GridFrame& frame, const glm::dvec3& p, const glm::dvec3& n, double offset,
-                          GridSample& plane, GridSample& plain, const uint8_t* owner = nullptr, uint8_t self = 0) const;
+                          GridSample& plane, GridSample& plain, const uint8_t* owner = nullptr, uint8_t self = 0,
+                          PlaneLookupCache* cache = nullptr) const;
   // The block's box, where its geometry lies: the grid box shrunk by the ray distance D on every side
   // (DESIGN.md 3.4 grows the block's box by D), grown by a relative 1e-6 against rounding. False (b
   // unset) with an unbounded D (the margin is not recorded) or when the box would be empty.

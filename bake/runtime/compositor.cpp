@@ -287,6 +287,7 @@ void compositeTile(InstanceJob& job, size_t w, const CompositeOptions& opt, Tile
     const Neighbour& nb = nbs[k];
     // AO_j of a grid sample: T_clip(n_w . d_w, A) (cone), or A (simple, or a grid without d).
     const bool cone = opt.model == OcclusionModel::Cone && nb.grid->hasDirection;
+    PlaneLookupCache cell;  // what the tile's texels in one grid cell with one normal share
     for (TileTexel& T : texels) {
       // toNeighbour * (p, 1) without its last row, summed as glm sums a matrix-vector product.
       const glm::dmat4& m = nb.toNeighbour;
@@ -331,7 +332,7 @@ void compositeTile(InstanceJob& job, size_t w, const CompositeOptions& opt, Tile
           continue;
         }
         GridSample plane;
-        const PlaneLookup how = nb.grid->samplePlane(*nb.frame, q, nj, nb.offset, plane, plain, nb.owner, nb.self);
+        const PlaneLookup how = nb.grid->samplePlane(*nb.frame, q, nj, nb.offset, plane, plain, nb.owner, nb.self, &cell);
         if (how == PlaneLookup::Outside) continue;
         const double cPlain = cone ? cosine(plain) : 0.0;
         if (how == PlaneLookup::Plane) {
