@@ -75,8 +75,8 @@ size_t cornerIndex(const AoGrid& g, const Cell& c, int k, double& w, int ii[3]) 
 // receiver's tangent plane through p with normal n). x and y must lie in one cell (false otherwise: the
 // caller makes one pass for each). Corners inside a third instance (owner, see samplePlane) are skipped.
 struct CornerSums {  // every field is set by cornerSumsFor (no initializers: two are made per lookup)
-  double allA, allW, planeW, frontA, frontW;
-  glm::dvec3 allD, frontD;
+  float allA, allW, planeW, frontA, frontW;  // float, as they were summed
+  glm::vec3 allD, frontD;
   bool facing;  // an interior corner (filled, no direction) with weight in front of the plane
 };
 
@@ -157,8 +157,8 @@ bool cornerSumsFor(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& y,
   s.allA = all[0], s.frontA = frontA, s.frontW = frontW;
   // allW and planeW only matter with owners (without, the weights sum to 1 and are not divided by).
   s.allW = allW, s.planeW = planeW;
-  s.allD = glm::dvec3(all[1], all[2], all[3]);
-  s.frontD = glm::dvec3(front[0], front[1], front[2]);
+  s.allD = glm::vec3(all[1], all[2], all[3]);
+  s.frontD = glm::vec3(front[0], front[1], front[2]);
   // An interior point (filled, no direction) in front: the receiver faces the neighbour's solid nearer
   // than a grid cell, where only the plain lookup keeps the occlusion of the side it faces.
   s.facing = front[3] > 0.0f;
@@ -245,15 +245,14 @@ void cornerSumsCached(const GridFrame& F, const glm::dvec3& x, const glm::dvec3&
   }
   s.allA = all[0], s.frontA = frontA, s.frontW = frontW;
   s.allW = allW, s.planeW = allW;
-  s.allD = glm::dvec3(all[1], all[2], all[3]);
-  s.frontD = glm::dvec3(front[0], front[1], front[2]);
+  s.allD = glm::vec3(all[1], all[2], all[3]);
+  s.frontD = glm::vec3(front[0], front[1], front[2]);
   s.facing = front[3] > 0.0f;
 }
 
 // A sum of corner directions made unit, in float (the sums were made in float), or 0 when it is
 // shorter than 1e-12.
-glm::vec3 unitOrZero(const glm::dvec3& sum) {
-  const glm::vec3 v(sum);
+glm::vec3 unitOrZero(const glm::vec3& v) {
   const float l2 = glm::dot(v, v);
   return l2 > 1e-24f ? v * (1.0f / std::sqrt(l2)) : glm::vec3(0.0f);
 }
@@ -370,12 +369,14 @@ PlaneLookup AoGrid::samplePlane(const GridFrame& F, const glm::dvec3& p, const g
     cornerSums(F, q, q, p, n, owner, self, other);
     atQ = &other;
   }
-  if (owner && (!(at.allW > 0.0) || !(atQ->planeW > 0.0))) return samplePlane(F, p, n, offset, plane, plain);
-  plain.A = float(owner ? at.allA / at.allW : at.allA);
+  if (owner && (!(at.allW > 0.0f) || !(atQ->planeW > 0.0f))) return samplePlane(F, p, n, offset, plane, plain);
+  // Float quotients: the same bits as the quotient of the float sums in double rounded to float (double
+  // has more than twice float's digits, so that double rounding is exact).
+  plain.A = owner ? at.allA / at.allW : at.allA;
   if (hasDirection) plain.d = unitOrZero(at.allD);
   if (atQ->facing) return PlaneLookup::Facing;
-  if (!(atQ->frontW > 0.0)) return PlaneLookup::NoCornerInFront;
-  plane.A = float(atQ->frontA / atQ->frontW);
+  if (!(atQ->frontW > 0.0f)) return PlaneLookup::NoCornerInFront;
+  plane.A = atQ->frontA / atQ->frontW;
   if (hasDirection) plane.d = unitOrZero(atQ->frontD);
   return PlaneLookup::Plane;
 }

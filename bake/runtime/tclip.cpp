@@ -145,7 +145,10 @@ double tableA(int j, int size) { return static_cast<double>(j) / (size - 1); }
 
 double tclip(double c, double A) { return tclipWith(c, A, libmAtan2Pair); }
 
-double tclipFast(double c, double A) { return tclipWith(c, A, polyAtan2Pair); }
+// A lambda, not the function pointer: its own instantiation of tclipWith, into which the pair inlines.
+double tclipFast(double c, double A) {
+  return tclipWith(c, A, [](double y, double x0, double x1, double& a0, double& a1) { polyAtan2Pair(y, x0, x1, a0, a1); });
+}
 
 float tclipf(float c, float A)
 {
