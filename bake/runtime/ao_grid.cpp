@@ -167,13 +167,13 @@ bool cornerSumsFor(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& y,
 
 // cornerSumsFor<true, kOwner> (the plain and plane samples at one point) with what the cell and normal
 // share kept in `cache`: the same operations in the same order on the same values, so the same sums.
-template <bool kOwner>
+template <bool kOwner, bool kAllMulti>
 void cornerSumsCached(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& p, const glm::dvec3& n,
                       const uint8_t* owner, uint8_t self, PlaneLookupCache& cache, CornerSums& s) {
   double w[3][2], u[3];
   int f[3];
   for (int a = 0; a < 3; ++a) {
-    if (F.multi[a]) {
+    if (kAllMulti || F.multi[a]) {
       u[a] = std::clamp((x[a] - F.lo[a]) * F.scale[a], 0.0, F.last[a]);
       f[a] = std::min(int(u[a]), F.lastCell[a]);
     } else {
@@ -186,7 +186,7 @@ void cornerSumsCached(const GridFrame& F, const glm::dvec3& x, const glm::dvec3&
     size_t off[3][2];
     for (int a = 0; a < 3; ++a) {
       cache.cell[a] = f[a], cache.n[a] = n[a];
-      if (F.multi[a]) {
+      if (kAllMulti || F.multi[a]) {
         off[a][0] = size_t(f[a]) * F.stride[a], off[a][1] = off[a][0] + F.stride[a];
         cache.cornerAt[a][0] = F.lo[a] + double(f[a]) * F.h[a], cache.cornerAt[a][1] = F.lo[a] + double(f[a] + 1) * F.h[a];
       } else {
@@ -206,7 +206,7 @@ void cornerSumsCached(const GridFrame& F, const glm::dvec3& x, const glm::dvec3&
   }
   double da[3][2];
   for (int a = 0; a < 3; ++a) {
-    if (F.multi[a]) {
+    if (kAllMulti || F.multi[a]) {
       w[a][0] = 1.0 - (u[a] - f[a]), w[a][1] = u[a] - f[a];
       da[a][0] = (cache.cornerAt[a][0] - p[a]) * n[a], da[a][1] = (cache.cornerAt[a][1] - p[a]) * n[a];
     } else {
@@ -351,7 +351,7 @@ PlaneLookup AoGrid::samplePlane(const GridFrame& F, const glm::dvec3& p, const g
                                 GridSample& plane, GridSample& plain, const uint8_t* owner, uint8_t self,
                                 PlaneLookupCache* cache) const {
   plane = plain = GridSample{};
-  if (points() == 0) return PlaneLookup::Outside;
+  if (F.packed.empty()) return PlaneLookup::Outside;  // no grid points (the frame packs 8 floats per point)
   for (int a = 0; a < 3; ++a)
     if (!(p[a] >= F.lo[a] && p[a] <= F.hi[a])) return PlaneLookup::Outside;
   glm::dvec3 q = p;
@@ -362,8 +362,12 @@ PlaneLookup AoGrid::samplePlane(const GridFrame& F, const glm::dvec3& p, const g
   CornerSums at, other;
   const CornerSums* atQ = &at;
   if (cache && q == p) {
-    if (owner) cornerSumsCached<true>(F, p, p, n, owner, self, *cache, at);
-    else cornerSumsCached<false>(F, p, p, n, owner, self, *cache, at);
+    // Grids have at least two points along every axis (gridResolution), so that case has no branches.
+    const bool allMulti = F.multi[0] && F.multi[1] && F.multi[2];
+    if (owner) allMulti ? cornerSumsCached<true, true>(F, p, p, n, owner, self, *cache, at)
+                        : cornerSumsCached<true, false>(F, p, p, n, owner, self, *cache, at);
+    else allMulti ? cornerSumsCached<false, true>(F, p, p, n, owner, self, *cache, at)
+                  : cornerSumsCached<false, false>(F, p, p, n, owner, self, *cache, at);
   } else if (!cornerSums(F, p, q, p, n, owner, self, at)) {
     cornerSums(F, p, p, p, n, owner, self, at);
     cornerSums(F, q, q, p, n, owner, self, other);

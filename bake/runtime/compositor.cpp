@@ -288,11 +288,12 @@ void compositeTile(InstanceJob& job, size_t w, const CompositeOptions& opt, Tile
     // AO_j of a grid sample: T_clip(n_w . d_w, A) (cone), or A (simple, or a grid without d).
     const bool cone = opt.model == OcclusionModel::Cone && nb.grid->hasDirection;
     PlaneLookupCache cell;  // what the tile's texels in one grid cell with one normal share
+    bool reached = false;   // AO_j > 0 at one of the tile's texels
     for (TileTexel& T : texels) {
       // toNeighbour * (p, 1) without its last row, summed as glm sums a matrix-vector product.
       const glm::dmat4& m = nb.toNeighbour;
       const glm::dvec3 q = (glm::dvec3(m[0]) * T.p.x + glm::dvec3(m[1]) * T.p.y) + (glm::dvec3(m[2]) * T.p.z + glm::dvec3(m[3]));
-      const glm::dvec3 nInJ = nb.similarity > 0 ? (nb.normalInJ * T.n) * T.inl : glm::dvec3(0.0);
+      glm::dvec3 nInJ(0.0);  // with a similarity: n_w in j's block space (set once q is known to be in j's box)
       auto cosine = [&](const GridSample& g) {
         if (nb.similarity > 0) return glm::dot(nInJ, glm::dvec3(g.d));
         const glm::dvec3 dw = nb.dirToWorld * glm::dvec3(g.d);
@@ -308,11 +309,18 @@ void compositeTile(InstanceJob& job, size_t w, const CompositeOptions& opt, Tile
       double ao;
       if (opt.lookup == GridLookup::Plain) {
         if (!nb.grid->sample(q, plain.A, plain.d)) continue;
+        if (nb.similarity > 0) nInJ = (nb.normalInJ * T.n) * T.inl;
         ao = occlusion(plain.A, cone ? cosine(plain) : 0.0);
       } else {
+        const GridFrame& F = *nb.frame;
+        if (!(q.x >= F.lo[0] && q.x <= F.hi[0] && q.y >= F.lo[1] && q.y <= F.hi[1] && q.z >= F.lo[2] &&
+              q.z <= F.hi[2]))
+          continue;
         // The receiver's normal in j's block space: with a similarity, n_w rotated back (unit).
-        glm::dvec3 nj = nInJ;
-        if (!(nb.similarity > 0)) {
+        glm::dvec3 nj;
+        if (nb.similarity > 0) {
+          nj = nInJ = (nb.normalInJ * T.n) * T.inl;
+        } else {
           nj = nb.normalToNeighbour * T.n;
           const double njl = glm::length(nj);
           nj = njl > 0 ? nj / njl : glm::dvec3(0.0);
@@ -320,10 +328,6 @@ void compositeTile(InstanceJob& job, size_t w, const CompositeOptions& opt, Tile
         // j's geometry wholly behind the receiver's tangent plane (or in it) occludes nothing of its
         // hemisphere: AO_j = 0 exactly, without a lookup (the largest (x - q) . n over j's block box).
         // Counted as an evaluation only inside j's grid box, as a lookup would be.
-        const GridFrame& F = *nb.frame;
-        if (!(q.x >= F.lo[0] && q.x <= F.hi[0] && q.y >= F.lo[1] && q.y <= F.hi[1] && q.z >= F.lo[2] &&
-              q.z <= F.hi[2]))
-          continue;
         if (F.hasBlockBox &&
             (F.blockCentre[0] - q.x) * nj.x + (F.blockCentre[1] - q.y) * nj.y + (F.blockCentre[2] - q.z) * nj.z +
                     F.blockHalf[0] * std::fabs(nj.x) + F.blockHalf[1] * std::fabs(nj.y) + F.blockHalf[2] * std::fabs(nj.z) <=
@@ -362,10 +366,11 @@ void compositeTile(InstanceJob& job, size_t w, const CompositeOptions& opt, Tile
       ++evals;
       if (ao > 0) {
         T.v *= 1.0 - std::min(ao, 1.0);
-        job.reachedBy[w * nbs.size() + k] = 1;
+        reached = true;
         if (opt.diagnostics) job.out.occluders[T.t] = uint8_t(std::min(255, job.out.occluders[T.t] + 1));
       }
     }
+    if (reached) job.reachedBy[w * nbs.size() + k] = 1;
   }
   for (const TileTexel& T : texels) job.out.visibility[T.t] = float(T.v);
   job.evaluations[w] = evals, job.fallbacks[w] = fallbacks, job.facing[w] = facing, job.behind[w] = behind;
