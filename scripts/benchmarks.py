@@ -4,6 +4,9 @@
 
     scripts/benchmarks.py [--build build]            full run: writes docs/benchmarks.md and README.md
     scripts/benchmarks.py --check 0.8 [--build DIR]  short run (CI): fails when a baker/plain ratio is below 0.8
+    scripts/benchmarks.py --baseline COMMIT          full run, and the compositing benchmarks (bench_runtime,
+                                                     bench_assemble) built from COMMIT run side by side with this
+                                                     build's (scripts/baseline.py), alternating, best of 3
 
 The map and grid benchmarks compare the baker with a plain Embree loop written in the benchmark itself
 (tests/bench_map_bake.cpp, tests/bench_grid_bake.cpp): same heightfield, same rays, rtcOccluded1, default
@@ -18,12 +21,46 @@ import subprocess
 import sys
 import time
 
+from baseline import baseline_build
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def run_json(cmd):
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
     return json.loads(out.strip().splitlines()[-1])
+
+
+def composite_rows(out):
+    """The rows of a compositing benchmark's text table, keyed by workload: bench_runtime's
+    (model, lookup, seconds, evaluations, evaluations/s) and bench_assemble's (instances, composite s, write s,
+    total s, evaluations, evaluations/s, ms per instance). Both print these columns since they were written."""
+    rows = {}
+    for line in out.splitlines():
+        f = line.split()
+        if len(f) == 5 and f[0] in ("cone", "simple"):
+            rows[f"bench_runtime, {f[0]}"] = (float(f[3]), float(f[4]))
+        elif len(f) == 7 and f[0].isdigit():
+            rows[f"bench_assemble, {f[0]} instances"] = (float(f[4]), float(f[5]))
+    return rows
+
+
+def side_by_side(commit, bench, repeat=3):
+    """Fastest of `repeat` alternating runs of each compositing benchmark, built at `commit` and here:
+    per workload (evaluations, baseline evaluations/s, these evaluations/s)."""
+    print(f"building the compositing benchmarks at {commit}", flush=True)
+    base = os.path.join(baseline_build(commit, ["bench_runtime", "bench_assemble"]), "tests")
+    best = {}
+    for _ in range(repeat):
+        for who, folder in (("base", base), ("this", bench)):
+            for cmd in (["bench_runtime"], ["bench_assemble", "--sizes", "250,1000"]):
+                out = subprocess.run([os.path.join(folder, cmd[0])] + cmd[1:], check=True, capture_output=True,
+                                     text=True).stdout
+                for k, (ev, rate) in composite_rows(out).items():
+                    e = best.setdefault(k, {})
+                    e[who + "Evaluations"] = ev
+                    e[who] = max(e.get(who, 0.0), rate)
+    return {k: v for k, v in best.items() if "base" in v and "this" in v}
 
 
 def cpu_name():
@@ -46,6 +83,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--check", type=float, help="short run; exit 1 when a ratio is below this")
+    ap.add_argument("--baseline", metavar="COMMIT", help="also run the compositing benchmarks built from COMMIT, side by side")
     a = ap.parse_args()
     bench = os.path.join(a.build, "tests")
     for b in ("bench_map_bake", "bench_grid_bake", "bench_assemble", "bench_runtime"):
@@ -79,6 +117,7 @@ def main():
 
     print("run-time library benchmark", flush=True)
     rtb = run_json([os.path.join(bench, "bench_runtime"), "--json"])
+    sbs = side_by_side(a.baseline, bench) if a.baseline else {}
 
     machine = (f"{os.cpu_count()} cores of an {cpu_name()}, {platform.system()} {platform.release()}, "
                f"Embree {embree_version()}, Release build")
@@ -139,6 +178,17 @@ def main():
            f"{1e3 * mv['seconds'] / mv['marked']:.2f} ms per map against {1e3 * mv['allSeconds'] / rtb['instances']:.2f}). One call for one small instance (`{rtb['one']['instance']}`) "
            f"takes {rtb['one']['seconds'] * 1000:.1f} ms (the fixed cost of a call, with the owner tables kept: the "
            "neighbour search and the tiles' boxes; what the compositor derives from each block is made once, at load).\n"]
+    if sbs:
+        md += [f"## Compositing side by side with commit `{a.baseline}`\n",
+               f"`bench_runtime` and `bench_assemble` as built from commit `{a.baseline}` (scripts/baseline.py: its own "
+               "sources and CMake files, in a worktree) and from this one, run alternately in this run, the fastest "
+               "of 3 each. *Evaluations* must match: the same work.\n",
+               f"| benchmark | evaluations ({a.baseline}) | evaluations (this) | evaluations/s ({a.baseline}) | evaluations/s (this) | ratio |",
+               "|---|---|---|---|---|---|"]
+        for k, v in sbs.items():
+            md.append(f"| {k} | {v['baseEvaluations']:.4g} | {v['thisEvaluations']:.4g} | {v['base']:.3g} | {v['this']:.3g} | "
+                      f"**{v['this'] / v['base']:.2f}x** |")
+        md.append("")
     md.append("CI runs `scripts/benchmarks.py --check 0.8` (a 256 x 256 map and a 24-point grid), which fails when "
               "either ratio is below 0.8.\n")
     with open(os.path.join(ROOT, "docs", "benchmarks.md"), "w") as f:
@@ -156,7 +206,9 @@ def main():
             f"texel-neighbour evaluations/s with the default cone model and plane lookup "
             f"({rtb['first']['evaluationsPerSecond']:.3g} in the level's first composite, which also makes the owner tables); moving one crate by 1 cm "
             f"marks {mv['marked']} maps, recomposited in {mv['seconds']:.3f} s against {mv['allSeconds']:.3f} s for all. "
-            "Details in `docs/benchmarks.md`; `scripts/benchmarks.py` regenerates both.")
+            + (f" Side by side with commit `{a.baseline}` in the same run: "
+               + ", ".join(f"{k} {v['this'] / v['base']:.2f}x" for k, v in sbs.items()) + "." if sbs else "")
+            + " Details in `docs/benchmarks.md`; `scripts/benchmarks.py` regenerates both.")
     readme = os.path.join(ROOT, "README.md")
     with open(readme) as f:
         text = f.read()

@@ -25,6 +25,7 @@ import subprocess
 import sys
 import time
 
+from baseline import baseline_build  # noqa: E402 (scripts/ is on sys.path when run as a script)
 import matplotlib
 
 matplotlib.use("Agg")
@@ -78,16 +79,8 @@ def loglog(path, title, xlabel, ylabel, series, reference=None):
 
 
 def baseline_binary(commit, out):
-    """Builds aobake at `commit` (a git worktree under out/) and returns its path."""
-    src = os.path.join(ROOT, "out", f"baseline-{commit}")  # kept across runs (out/eval is emptied)
-    exe = os.path.join(src, "build", "cli", "aobake")
-    if not os.path.exists(exe):
-        subprocess.run(["git", "-C", ROOT, "worktree", "add", "--force", "--detach", src, commit], check=True,
-                       capture_output=True)
-        subprocess.run(["cmake", "-S", src, "-B", os.path.join(src, "build"), "-G", "Ninja", "-DCMAKE_BUILD_TYPE=Release",
-                        "-DAOBAKE_BENCHMARKS=OFF"], check=True, capture_output=True)
-        subprocess.run(["ninja", "-C", os.path.join(src, "build"), "aobake"], check=True, capture_output=True)
-    return exe
+    """Builds aobake at `commit` (scripts/baseline.py: a git worktree under out/) and returns its path."""
+    return os.path.join(baseline_build(commit, ["aobake"], ["-DAOBAKE_BENCHMARKS=OFF"]), "cli", "aobake")
 
 
 def time_to(rows, target):
