@@ -186,8 +186,11 @@ def main():
                f"| benchmark | evaluations ({a.baseline}) | evaluations (this) | evaluations/s ({a.baseline}) | evaluations/s (this) | ratio |",
                "|---|---|---|---|---|---|"]
         for k, v in sbs.items():
+            same = v["baseEvaluations"] == v["thisEvaluations"]
+            if not same:
+                print(f"warning: {k}: {a.baseline} evaluates {v['baseEvaluations']:.4g}, this build {v['thisEvaluations']:.4g}")
             md.append(f"| {k} | {v['baseEvaluations']:.4g} | {v['thisEvaluations']:.4g} | {v['base']:.3g} | {v['this']:.3g} | "
-                      f"**{v['this'] / v['base']:.2f}x** |")
+                      + (f"**{v['this'] / v['base']:.2f}x** |" if same else f"{v['this'] / v['base']:.2f}x (not the same work) |"))
         md.append("")
     md.append("CI runs `scripts/benchmarks.py --check 0.8` (a 256 x 256 map and a 24-point grid), which fails when "
               "either ratio is below 0.8.\n")
