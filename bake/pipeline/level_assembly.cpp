@@ -13,6 +13,7 @@
 #include "formats/depfile.h"
 #include "formats/file_util.h"
 #include "bake/runtime/layout.h"
+#include "bake/runtime/parallel.h"
 #include "bake/runtime/runtime.h"
 #include "formats/level_gltf.h"
 #include "formats/png_io.h"
@@ -367,6 +368,49 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
     e["matrix"] = matrixJson(li.transform);
     e["gridBox"] = boxJson(B.hasGrid ? transformBox(B.grid.bounds, li.transform) : Box3{});
   };
+  // The maps are written in batches on all threads: the sink queues each written instance's files, and
+  // every kWriteBatchTexels texels (and at the end) the queue is written in parallel (EXR and PNG
+  // compression and the files' fsync dominate a level of small maps). Memory stays at one batch of maps.
+  struct PendingWrite {
+    size_t instance;
+    std::vector<float> visibility;
+    std::vector<uint8_t> facing, occluders;
+  };
+  constexpr size_t kWriteBatchTexels = size_t(1) << 20;
+  std::vector<PendingWrite> pending;
+  size_t pendingTexels = 0;
+  auto writeMaps = [&](PendingWrite& w) {
+    const LayoutInstance& li = layout.instances[w.instance];
+    const BakedBlock& B = blockOf(size_t(li.blockIndex));
+    writeInstanceMap(outDir, stems[w.instance], B.width, B.height, std::move(w.visibility),
+                     "visibility V = 1 - AO of an assembled instance (1 = unoccluded)", opt.commandLine,
+                     {{"aobake:instance", li.name}, {"aobake:block", li.block}, {"aobake:model", model}, {"aobake:lookup", lookup},
+                      {"aobake:lookupOffset", float(opt.lookupOffset)},
+                      {"aobake:tclip", opt.tclipFile.empty() ? std::string("closed form") : pathString(opt.tclipFile)},
+                      {"aobake:distance", B.distance}, {"aobake:uvSet", B.uvSet}});
+    if (!opt.diagnostics) return;
+    ExrImage d;
+    d.width = B.width, d.height = B.height;
+    d.channels = {"facing", "occluders"};
+    d.planes = {std::vector<float>(w.facing.begin(), w.facing.end()), std::vector<float>(w.occluders.begin(), w.occluders.end())};
+    d.set("aobake:version", std::string(AOBAKE_VERSION));
+    d.set("aobake:command", opt.commandLine);
+    d.set("aobake:content", std::string("assembly diagnostics per texel: facing = neighbours whose plane lookup found the "
+                                        "texel within one grid cell of their solid (plain sample used); occluders = "
+                                        "neighbours that occluded it"));
+    d.set("aobake:instance", li.name);
+    writeExr(outDir / fs::u8path(stems[w.instance] + ".lookup.exr"), d);
+  };
+  auto flush = [&]() {
+    if (pending.empty()) return;
+    auto w0 = std::chrono::steady_clock::now();
+    parallelFor({}, pending.size(), 1, [&](size_t b, size_t e) {
+      for (size_t k = b; k < e; ++k) writeMaps(pending[k]);
+    });
+    writeSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    pending.clear();
+    pendingTexels = 0;
+  };
   compositeLevel(cblocks, cinst, co, [&](InstanceComposite&& r) {
     const LayoutInstance& li = layout.instances[r.instance];
     const BakedBlock& B = blockOf(size_t(li.blockIndex));
@@ -381,38 +425,16 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
     e["changedTexels"] = r.changedTexels;
     e["minV"] = r.minV;
     e["evaluations"] = r.evaluations;
-    fs::path exr = outDir / fs::u8path(stems[r.instance] + ".ao.exr");
-    fs::path png = outDir / fs::u8path(stems[r.instance] + ".ao.png");
+    const fs::path exr = outDir / fs::u8path(stems[r.instance] + ".ao.exr"), png = outDir / fs::u8path(stems[r.instance] + ".ao.png");
     std::error_code ec;
     if (write) {
-      auto w0 = std::chrono::steady_clock::now();
-      std::tie(exr, png) = writeInstanceMap(
-          outDir, stems[r.instance], B.width, B.height, std::move(r.visibility),
-          "visibility V = 1 - AO of an assembled instance (1 = unoccluded)", opt.commandLine,
-          {{"aobake:instance", li.name}, {"aobake:block", li.block}, {"aobake:model", model}, {"aobake:lookup", lookup},
-           {"aobake:lookupOffset", float(opt.lookupOffset)},
-           {"aobake:tclip", opt.tclipFile.empty() ? std::string("closed form") : pathString(opt.tclipFile)},
-           {"aobake:distance", B.distance}, {"aobake:uvSet", B.uvSet}});
-      writeSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
       maps[r.instance] = png;
-      if (opt.diagnostics) {
-        ExrImage d;
-        d.width = B.width, d.height = B.height;
-        d.channels = {"facing", "occluders"};
-        d.planes = {std::vector<float>(r.facing.begin(), r.facing.end()),
-                    std::vector<float>(r.occluders.begin(), r.occluders.end())};
-        d.set("aobake:version", std::string(AOBAKE_VERSION));
-        d.set("aobake:command", opt.commandLine);
-        d.set("aobake:content", std::string("assembly diagnostics per texel: facing = neighbours whose plane lookup found the "
-                                            "texel within one grid cell of their solid (plain sample used); occluders = "
-                                            "neighbours that occluded it"));
-        d.set("aobake:instance", li.name);
-        const fs::path file = outDir / fs::u8path(stems[r.instance] + ".lookup.exr");
-        writeExr(file, d);
-        e["diagnostics"] = relativePathString(file, outDir);
-      }
+      if (opt.diagnostics) e["diagnostics"] = relativePathString(outDir / fs::u8path(stems[r.instance] + ".lookup.exr"), outDir);
       e["map"] = relativePathString(exr, outDir);
       e["mapPng"] = relativePathString(png, outDir);
+      pendingTexels += r.visibility.size();
+      pending.push_back({r.instance, std::move(r.visibility), std::move(r.facing), std::move(r.occluders)});
+      if (pendingTexels >= kWriteBatchTexels) flush();
     } else {
       // Nothing reaches it: point at the block's own map (no copy), and drop a stale map of an earlier run.
       fs::remove(exr, ec);
@@ -427,6 +449,7 @@ json assembleLevel(const fs::path& layoutFile, const fs::path& outDir, const Ass
     place(r.instance, e);
     evaluations += r.evaluations;
   }, progress);
+  flush();
   double assembleSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - ta).count();
   double computeSeconds = assembleSeconds - writeSeconds;
 
