@@ -82,6 +82,27 @@ struct CornerSums {  // every field is set by cornerSumsFor (no initializers: tw
 
 using F4 = FloatLanes;
 
+// The corner loops unrolled (8 corners: every index and weight known at compile time).
+#if defined(__clang__)
+#define AOBAKE_UNROLL_8 _Pragma("clang loop unroll(full)")
+#elif defined(__GNUC__)
+#define AOBAKE_UNROLL_8 _Pragma("GCC unroll 8")
+#else
+#define AOBAKE_UNROLL_8
+#endif
+
+// A pass's sums into s. allW and planeW only matter with owners (without, the weights sum to 1 and are
+// not divided by). An interior point (filled, no direction) in front (front[3] > 0): the receiver faces the
+// neighbour's solid nearer than a grid cell, where only the plain lookup keeps the occlusion of the side it
+// faces.
+inline void storeSums(const F4& all, const F4& front, float allW, float planeW, float frontW, float frontA, CornerSums& s) {
+  s.allA = all[0], s.frontA = frontA, s.frontW = frontW;
+  s.allW = allW, s.planeW = planeW;
+  s.allD = glm::vec3(all[1], all[2], all[3]);
+  s.frontD = glm::vec3(front[0], front[1], front[2]);
+  s.facing = front[3] > 0.0f;
+}
+
 // Instantiated per case, so the common one (no offset) carries no dead work: kSame (x = y), kOwner
 // (owner given).
 template <bool kSame, bool kOwner>
@@ -128,11 +149,7 @@ bool cornerSumsFor(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& y,
   }
   F4 all{}, front{};
   float allW = 0.0f, planeW = 0.0f, frontW = 0.0f, frontA = 0.0f;
-#if defined(__clang__)
-#pragma clang loop unroll(full)
-#elif defined(__GNUC__)
-#pragma GCC unroll 8
-#endif
+  AOBAKE_UNROLL_8
   for (int k = 0; k < 8; ++k) {
     const int l = k & 3, b2 = k >> 2;
     const size_t idx = offXY[l] + off[2][b2];
@@ -154,14 +171,7 @@ bool cornerSumsFor(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& y,
     front = front + loadLanes<F4>(q + 4) * vf;
     frontW += vf, frontA += vf * q[0];
   }
-  s.allA = all[0], s.frontA = frontA, s.frontW = frontW;
-  // allW and planeW only matter with owners (without, the weights sum to 1 and are not divided by).
-  s.allW = allW, s.planeW = planeW;
-  s.allD = glm::vec3(all[1], all[2], all[3]);
-  s.frontD = glm::vec3(front[0], front[1], front[2]);
-  // An interior point (filled, no direction) in front: the receiver faces the neighbour's solid nearer
-  // than a grid cell, where only the plain lookup keeps the occlusion of the side it faces.
-  s.facing = front[3] > 0.0f;
+  storeSums(all, front, allW, planeW, frontW, frontA, s);
   return true;
 }
 
@@ -224,11 +234,7 @@ void cornerSumsCached(const GridFrame& F, const glm::dvec3& x, const glm::dvec3&
   F4 all{}, front{};
   float allW = 0.0f, frontW = 0.0f, frontA = 0.0f;
   const unsigned kept = cache.kept, towards = cache.towards;
-#if defined(__clang__)
-#pragma clang loop unroll(full)
-#elif defined(__GNUC__)
-#pragma GCC unroll 8
-#endif
+  AOBAKE_UNROLL_8
   for (int k = 0; k < 8; ++k) {
     const int l = k & 3, b2 = k >> 2;
     float w1 = wXY[l] * wZ[b2];
@@ -243,11 +249,7 @@ void cornerSumsCached(const GridFrame& F, const glm::dvec3& x, const glm::dvec3&
     front = front + loadLanes<F4>(q + 4) * vf;
     frontW += vf, frontA += vf * q[0];
   }
-  s.allA = all[0], s.frontA = frontA, s.frontW = frontW;
-  s.allW = allW, s.planeW = allW;
-  s.allD = glm::vec3(all[1], all[2], all[3]);
-  s.frontD = glm::vec3(front[0], front[1], front[2]);
-  s.facing = front[3] > 0.0f;
+  storeSums(all, front, allW, allW, frontW, frontA, s);
 }
 
 // A sum of corner directions made unit, in float (the sums were made in float), or 0 when it is
