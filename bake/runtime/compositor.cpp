@@ -186,12 +186,11 @@ OwnerTables gridPointOwners(const std::vector<CompositeBlock>& blocks, const std
   return owners;
 }
 
-
 constexpr size_t kBatchTexels = size_t(1) << 20;  // texels of maps per batch of instances (4 MB of results)
 constexpr size_t kBatchInstances = 256;           // and at most this many instances
 
 // What every instance's setup reads: the call's inputs and what it derived from them.
-struct Neighbours {
+struct CallContext {
   const std::vector<CompositeBlock>& blocks;
   const std::vector<CompositeInstance>& instances;
   const std::vector<Box3>& gridBoxes;
@@ -219,7 +218,7 @@ struct TileScratch {
   std::vector<TileTexel> texels;  // the tile's surface texels
 };
 
-void prepareJob(InstanceJob& job, size_t i, const BlockPrep& prep, const Neighbours& c) {
+void prepareJob(InstanceJob& job, size_t i, const BlockPrep& prep, const CallContext& c) {
   static const GridOwners kNoOwners;
   const CompositeInstance& inst = c.instances[i];
   const CompositeBlock& B = c.blocks[inst.block];
@@ -512,7 +511,7 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
   size_t totalTiles = 0;  // progress counts tiles
   for (size_t i : order) totalTiles += preps[size_t(instances[i].block)]->tileBoxes.size();
   ProgressTracker tracker(progress, "assembly", totalTiles);
-  const Neighbours neighbours{blocks, instances, gridBoxes, index, owners, frames, opt};
+  const CallContext context{blocks, instances, gridBoxes, index, owners, frames, opt};
   std::vector<InstanceJob> jobs;
   std::vector<size_t> firstWork;  // per job of the batch, the index of its first tile in the batch's loop
   for (size_t next = 0; next < order.size();) {
@@ -525,7 +524,7 @@ void compositeLevel(const std::vector<CompositeBlock>& blocks, const std::vector
     jobs.clear();
     jobs.resize(batchEnd - next);
     parallelFor(opt.parallel, jobs.size(), 1, [&](size_t b, size_t e) {
-      for (size_t k = b; k < e; ++k) prepareJob(jobs[k], order[next + k], *preps[size_t(instances[order[next + k]].block)], neighbours);
+      for (size_t k = b; k < e; ++k) prepareJob(jobs[k], order[next + k], *preps[size_t(instances[order[next + k]].block)], context);
     });
     firstWork.assign(jobs.size() + 1, 0);
     for (size_t k = 0; k < jobs.size(); ++k) firstWork[k + 1] = firstWork[k] + jobs[k].work.size();
