@@ -284,3 +284,49 @@ TEST(RuntimeCpp, KeptOwnerTablesGiveTheMapsOfAFreshLevel) {
   rt.addInstance(fb, at(0, 0, 0), "floor-a2");
   same("a floor removed and one added");
 }
+
+TEST(RuntimeCpp, BatchesGiveTheMapsOfOneInstanceAtATime) {
+  // More instances than one batch of the compositor holds (256), in one call whose task hook runs every
+  // index on its own and in reverse order (each tile on its own, the last first), against one call per
+  // instance with the default loop: the same bits for every instance, the same evaluations and
+  // neighbours. A batch that mixed up its instances' tiles or counts would differ.
+  Runtime rt;
+  const int fb = rt.loadBlock(kit() / "floor.bake.json"), wb = rt.loadBlock(kit() / "wall.bake.json");
+  auto at = [](double x, double y, double z) { return glm::translate(glm::dmat4(1.0), glm::dvec3(x, y, z)); };
+  std::vector<int> ids;
+  for (int k = 0; k < 100; ++k) {
+    // Rooms 6 m apart (each alone) of a floor and two walls: a pattern of 3, so batch boundaries (every
+    // 256 instances) fall at different places in it.
+    const double x = (k % 10) * 6.0, z = (k / 10) * 6.0;
+    ids.push_back(rt.addInstance(fb, at(x, 0, z), "floor-" + std::to_string(k)));
+    ids.push_back(rt.addInstance(wb, at(x + 0.1 * (k % 4), 0, z - 2.1 + 0.05 * (k % 3)), "wall-" + std::to_string(k)));
+    ids.push_back(rt.addInstance(wb, glm::rotate(at(x + 2.1, 0, z + 0.1 * (k % 5)), glm::half_pi<double>(), glm::dvec3(0, 1, 0)),
+                                 "side-" + std::to_string(k)));
+  }
+  struct Map {
+    std::vector<float> v;
+    uint64_t evaluations = 0;
+    std::vector<int> neighbours;
+  };
+  std::vector<Map> alone(ids.size()), together(ids.size());
+  for (int id : ids)
+    rt.composite({id}, [&](const Runtime::Result& r) { alone[size_t(r.instance)] = {*r.visibility, r.evaluations, r.neighbours}; });
+  rt.options.parallel = [](size_t n, size_t, const RangeBody& body) {
+    for (size_t i = n; i-- > 0;) body(i, i + 1);
+  };
+  int calls = 0;
+  rt.composite(ids, [&](const Runtime::Result& r) {
+    together[size_t(r.instance)] = {*r.visibility, r.evaluations, r.neighbours};
+    ++calls;
+  });
+  ASSERT_EQ(calls, int(ids.size()));
+  size_t differing = 0, reached = 0;
+  for (size_t i = 0; i < ids.size(); ++i) {
+    ASSERT_EQ(alone[i].v.size(), together[i].v.size());
+    differing += std::memcmp(alone[i].v.data(), together[i].v.data(), alone[i].v.size() * sizeof(float)) != 0 ||
+                 alone[i].evaluations != together[i].evaluations || alone[i].neighbours != together[i].neighbours;
+    reached += !together[i].neighbours.empty();
+  }
+  EXPECT_EQ(differing, 0u);
+  EXPECT_EQ(reached, ids.size());  // every floor darkened by its walls and every wall by the floor
+}
