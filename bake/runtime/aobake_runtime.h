@@ -130,7 +130,8 @@ AOBAKE_API aobake_status aobake_runtime_dirty(const aobake_runtime* rt, int* ids
 /* Clears every dirty mark: for a level restored with maps that are current (e.g. from the engine's cache). */
 AOBAKE_API aobake_status aobake_runtime_mark_clean(aobake_runtime* rt);
 
-/* Composites instances[0..n) into outputs[k] (each width*height floats of its block). */
+/* Composites instances[0..n) into outputs[k] (each width*height floats of its block). Works through them in
+ * batches of about 2^20 texels, so it holds at most one batch of maps (about 4 MB) beside the outputs. */
 AOBAKE_API aobake_status aobake_runtime_composite(aobake_runtime* rt, const int* instances, size_t n,
                                                   float* const* outputs);
 /* The same for every dirty instance: out(user, instance, map, width, height) gets each map (valid
