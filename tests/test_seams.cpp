@@ -1067,8 +1067,9 @@ TEST(SamplePlane, PackedKernelMatchesItsDefinition) {
 TEST(SamplePlane, CacheGivesTheSameBits) {
   // Runs of receivers in one grid cell with one normal (a flat face's texels), as the compositor looks
   // them up with a PlaneLookupCache, between which the cell, the normal, the owner table, the receiver's
-  // number or the grid changes: every lookup with the cache must give the bits of the same lookup
-  // without it (a cache that missed any of those changes would keep the wrong corners).
+  // number or the grid changes: every lookup with the shared cache must give the bits of the same lookup
+  // without it (one with its own cache, always refilled; a shared cache that missed any of those changes
+  // would keep the wrong corners). PackedKernelMatchesItsDefinition checks the uncached lookups.
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> U(0.0, 1.0);
   AoGrid g[2];

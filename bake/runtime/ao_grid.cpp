@@ -74,7 +74,7 @@ size_t cornerIndex(const AoGrid& g, const Cell& c, int k, double& w, int ii[3]) 
 // (trilinear weights at x) and the plane sample's (weights at y, only the corners on or in front of the
 // receiver's tangent plane through p with normal n). x and y must lie in one cell (false otherwise: the
 // caller makes one pass for each). Corners inside a third instance (owner, see samplePlane) are skipped.
-struct CornerSums {  // every field is set by cornerSumsFor (no initializers: two are made per lookup)
+struct CornerSums {  // every field is set by a pass (no initializers: two are made per lookup)
   float allA, allW, planeW, frontA, frontW;  // float, as they were summed
   glm::vec3 allD, frontD;
   bool facing;  // an interior corner (filled, no direction) with weight in front of the plane
@@ -103,22 +103,22 @@ inline void storeSums(const F4& all, const F4& front, float allW, float planeW, 
   s.facing = front[3] > 0.0f;
 }
 
-// Instantiated per case, so the common one (no offset) carries no dead work: kSame (x = y), kOwner
-// (owner given).
-template <bool kSame, bool kOwner>
+// The pass for two points x != y (an offset lookup's plain and plane samples) when they share a cell
+// (false otherwise), per owner case. One point goes through cornerSumsCached.
+template <bool kOwner>
 bool cornerSumsFor(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& y, const glm::dvec3& p,
                    const glm::dvec3& n, const uint8_t* owner, uint8_t self, CornerSums& s) {
   // Per axis: the two corners' weights, grid index offsets and offsets from p along n (a one-point axis
-  // has one corner, which sits at p). Without an offset (x = y) the plane sample's weights are the plain's.
+  // has one corner, which sits at p).
   double wx[3][2], wy[3][2], da[3][2];
   size_t off[3][2];
   for (int a = 0; a < 3; ++a) {
     if (F.multi[a]) {
       // u >= 0 after the clamp, so the conversion to int is the floor.
       const double ux = std::clamp((x[a] - F.lo[a]) * F.scale[a], 0.0, F.last[a]);
-      const double uy = kSame ? ux : std::clamp((y[a] - F.lo[a]) * F.scale[a], 0.0, F.last[a]);
+      const double uy = std::clamp((y[a] - F.lo[a]) * F.scale[a], 0.0, F.last[a]);
       const int f = std::min(int(uy), F.lastCell[a]);
-      if (!kSame && std::min(int(ux), F.lastCell[a]) != f) return false;
+      if (std::min(int(ux), F.lastCell[a]) != f) return false;
       wx[a][0] = 1.0 - (ux - f), wx[a][1] = ux - f;
       wy[a][0] = 1.0 - (uy - f), wy[a][1] = uy - f;
       off[a][0] = size_t(f) * F.stride[a], off[a][1] = off[a][0] + F.stride[a];
@@ -144,7 +144,7 @@ bool cornerSumsFor(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& y,
   size_t offXY[4];
   for (int l = 0; l < 4; ++l) {
     const int b0 = l & 1, b1 = l >> 1;
-    wXY[l] = float(wx[0][b0] * wx[1][b1]), vXY[l] = kSame ? wXY[l] : float(wy[0][b0] * wy[1][b1]);
+    wXY[l] = float(wx[0][b0] * wx[1][b1]), vXY[l] = float(wy[0][b0] * wy[1][b1]);
     daXY[l] = da[0][b0] + da[1][b1], offXY[l] = off[0][b0] + off[1][b1];
   }
   F4 all{}, front{};
@@ -153,7 +153,7 @@ bool cornerSumsFor(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& y,
   for (int k = 0; k < 8; ++k) {
     const int l = k & 3, b2 = k >> 2;
     const size_t idx = offXY[l] + off[2][b2];
-    float w = wXY[l] * wZ[b2], v = kSame ? w : vXY[l] * vZ[b2];
+    float w = wXY[l] * wZ[b2], v = vXY[l] * vZ[b2];
     if constexpr (kOwner) {
       const uint8_t o = owner[idx];
       if (o != 0 && o != self) w = v = 0.0f;  // inside a third instance
@@ -175,10 +175,10 @@ bool cornerSumsFor(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& y,
   return true;
 }
 
-// cornerSumsFor<true, kOwner> (the plain and plane samples at one point) with what the cell and normal
-// share kept in `cache`: the same operations in the same order on the same values, so the same sums.
+// The pass for one point x (its plain and plane samples, with the plane through p), corners in the order
+// above, with what the cell and normal share kept in `cache` (refilled on a miss: the same values either way).
 template <bool kOwner, bool kAllMulti>
-void cornerSumsCached(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& p, const glm::dvec3& n,
+[[gnu::always_inline]] inline void cornerSumsCached(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& p, const glm::dvec3& n,
                       const uint8_t* owner, uint8_t self, PlaneLookupCache& cache, CornerSums& s) {
   double w[3][2], u[3];
   int f[3];
@@ -259,13 +259,21 @@ glm::vec3 unitOrZero(const glm::vec3& v) {
   return l2 > 1e-24f ? v * (1.0f / std::sqrt(l2)) : glm::vec3(0.0f);
 }
 
-bool cornerSums(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& y, const glm::dvec3& p,
-                const glm::dvec3& n, const uint8_t* owner, uint8_t self, CornerSums& s) {
-  const bool same = x == y;
-  if (same) return owner ? cornerSumsFor<true, true>(F, x, y, p, n, owner, self, s)
-                         : cornerSumsFor<true, false>(F, x, y, p, n, owner, self, s);
-  return owner ? cornerSumsFor<false, true>(F, x, y, p, n, owner, self, s)
-               : cornerSumsFor<false, false>(F, x, y, p, n, owner, self, s);
+// cornerSumsCached for grid F and `owner`. Grids have at least two points along every axis
+// (gridResolution), so that case has no branches.
+[[gnu::always_inline]] inline void cornerSumsAt(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& p, const glm::dvec3& n,
+                                               const uint8_t* owner, uint8_t self, PlaneLookupCache& cache, CornerSums& s) {
+  const bool allMulti = F.multi[0] && F.multi[1] && F.multi[2];
+  if (owner) allMulti ? cornerSumsCached<true, true>(F, x, p, n, owner, self, cache, s)
+                      : cornerSumsCached<true, false>(F, x, p, n, owner, self, cache, s);
+  else allMulti ? cornerSumsCached<false, true>(F, x, p, n, owner, self, cache, s)
+                : cornerSumsCached<false, false>(F, x, p, n, owner, self, cache, s);
+}
+
+// The same, out of line: for the offset lookups' two passes when the points lie in two cells (rare).
+[[gnu::noinline]] void cornerSumsApart(const GridFrame& F, const glm::dvec3& x, const glm::dvec3& p, const glm::dvec3& n,
+                                       const uint8_t* owner, uint8_t self, PlaneLookupCache& cache, CornerSums& s) {
+  cornerSumsAt(F, x, p, n, owner, self, cache, s);
 }
 
 }  // namespace
@@ -349,9 +357,21 @@ PlaneLookup AoGrid::samplePlane(const glm::dvec3& p, const glm::dvec3& n, double
   return samplePlane(GridFrame(*this), p, n, offset, plane, plain, owner, self);
 }
 
+namespace {
+// A lookup for a caller without a cache: with one of its own, whose every lookup misses (out of line, so
+// that the common call's frame does not carry it).
+[[gnu::noinline]] PlaneLookup samplePlaneOnce(const AoGrid& g, const GridFrame& F, const glm::dvec3& p, const glm::dvec3& n,
+                                              double offset, GridSample& plane, GridSample& plain, const uint8_t* owner,
+                                              uint8_t self) {
+  PlaneLookupCache local;
+  return g.samplePlane(F, p, n, offset, plane, plain, owner, self, &local);
+}
+}  // namespace
+
 PlaneLookup AoGrid::samplePlane(const GridFrame& F, const glm::dvec3& p, const glm::dvec3& n, double offset,
                                 GridSample& plane, GridSample& plain, const uint8_t* owner, uint8_t self,
                                 PlaneLookupCache* cache) const {
+  if (!cache) return samplePlaneOnce(*this, F, p, n, offset, plane, plain, owner, self);
   plane = plain = GridSample{};
   if (F.packed.empty()) return PlaneLookup::Outside;  // no grid points (the frame packs 8 floats per point)
   for (int a = 0; a < 3; ++a)
@@ -363,19 +383,14 @@ PlaneLookup AoGrid::samplePlane(const GridFrame& F, const glm::dvec3& p, const g
   // offset, and for most lookups with one below a cell), else one pass each.
   CornerSums at, other;
   const CornerSums* atQ = &at;
-  if (cache && q == p) {
-    // Grids have at least two points along every axis (gridResolution), so that case has no branches.
-    const bool allMulti = F.multi[0] && F.multi[1] && F.multi[2];
-    if (owner) allMulti ? cornerSumsCached<true, true>(F, p, p, n, owner, self, *cache, at)
-                        : cornerSumsCached<true, false>(F, p, p, n, owner, self, *cache, at);
-    else allMulti ? cornerSumsCached<false, true>(F, p, p, n, owner, self, *cache, at)
-                  : cornerSumsCached<false, false>(F, p, p, n, owner, self, *cache, at);
-  } else if (!cornerSums(F, p, q, p, n, owner, self, at)) {
-    cornerSums(F, p, p, p, n, owner, self, at);
-    cornerSums(F, q, q, p, n, owner, self, other);
+  if (q == p) {
+    cornerSumsAt(F, p, p, n, owner, self, *cache, at);
+  } else if (!(owner ? cornerSumsFor<true>(F, p, q, p, n, owner, self, at) : cornerSumsFor<false>(F, p, q, p, n, owner, self, at))) {
+    cornerSumsApart(F, p, p, n, owner, self, *cache, at);
+    cornerSumsApart(F, q, p, n, owner, self, *cache, other);
     atQ = &other;
   }
-  if (owner && (!(at.allW > 0.0f) || !(atQ->planeW > 0.0f))) return samplePlane(F, p, n, offset, plane, plain);
+  if (owner && (!(at.allW > 0.0f) || !(atQ->planeW > 0.0f))) return samplePlane(F, p, n, offset, plane, plain, nullptr, 0, cache);
   // Float quotients: the same bits as the quotient of the float sums in double rounded to float (double
   // has more than twice float's digits, so that double rounding is exact).
   plain.A = owner ? at.allA / at.allW : at.allA;

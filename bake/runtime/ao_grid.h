@@ -118,7 +118,8 @@ struct AoGrid {
   // The overload above makes a GridFrame on every call (it packs every grid point: O(points)), so it
   // suits one-off lookups; callers that look up often make the frame once and pass it here.
   // `cache` (optional) carries what a lookup in the same cell with the same normal can reuse (see
-  // PlaneLookupCache); it serves lookups without an offset.
+  // PlaneLookupCache); without one the lookup uses one of its own (every lookup a miss), so there is one
+  // corner pass for a point, cached or not.
   PlaneLookup samplePlane(const GridFrame& frame, const glm::dvec3& p, const glm::dvec3& n, double offset,
                           GridSample& plane, GridSample& plain, const uint8_t* owner = nullptr, uint8_t self = 0,
                           PlaneLookupCache* cache = nullptr) const;
