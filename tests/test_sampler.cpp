@@ -1,0 +1,80 @@
+// The bakes' sampler (bake/trace/sampler.h) against its definition: Sobol's second dimension from its
+// direction numbers, the scrambled points as the nested uniform scrambles of Burley 2020 with every bit
+// reversal written out, and the net property that the error estimate's half-split relies on.
+#include <gtest/gtest.h>
+
+#include <set>
+#include <utility>
+
+#include "bake/trace/sampler.h"
+
+using namespace aobake;
+
+namespace {
+
+// Sobol's (x + 1) dimension by its definition: the XOR of the direction numbers of the index's set bits.
+uint32_t sobol1ByDirectionNumbers(uint32_t i) {
+  uint32_t r = 0;
+  for (uint32_t v = 1u << 31; i; i >>= 1, v ^= v >> 1)
+    if (i & 1u) r ^= v;
+  return r;
+}
+
+// Burley's listing: shuffle the index, then scramble each dimension, every scramble between reversals.
+glm::vec2 sobol2DByDefinition(uint32_t i, uint32_t seed) {
+  const uint32_t idx = nestedUniformScramble(i, hashCombine(seed, 0x2545F491u));
+  const uint32_t x = nestedUniformScramble(sobol0(idx), hashCombine(seed, 0x6A09E667u));
+  const uint32_t y = nestedUniformScramble(sobol1ByDirectionNumbers(idx), hashCombine(seed, 0xBB67AE85u));
+  return glm::vec2(float(x >> 8) * 0x1p-24f, float(y >> 8) * 0x1p-24f);
+}
+
+}  // namespace
+
+TEST(Sampler, SecondDimensionMatchesItsDirectionNumbers) {
+  for (uint32_t i = 0; i < 70000; ++i) ASSERT_EQ(sobol1(i), sobol1ByDirectionNumbers(i)) << i;
+  uint64_t z = 1;
+  for (int k = 0; k < 200000; ++k) {
+    z = mix64(z);
+    const uint32_t i = uint32_t(z);
+    ASSERT_EQ(sobol1(i), sobol1ByDirectionNumbers(i)) << i;
+  }
+  EXPECT_EQ(sobol1(0xFFFFFFFFu), sobol1ByDirectionNumbers(0xFFFFFFFFu));
+}
+
+TEST(Sampler, ScrambledPointsMatchTheirDefinition) {
+  for (uint32_t seed : {0u, 1u, 0xDEADBEEFu, 0x80000000u, 0xFFFFFFFFu})
+    for (uint32_t i = 0; i < 5000; ++i) {
+      const glm::vec2 a = sobol2D(i, seed), b = sobol2DByDefinition(i, seed);
+      ASSERT_EQ(a.x, b.x) << seed << " " << i;
+      ASSERT_EQ(a.y, b.y) << seed << " " << i;
+    }
+}
+
+// The first 2^m points of any scrambled sequence are a (0, m, 2)-net: every elementary interval of area
+// 2^-m (2^a by 2^(m-a) cells) holds exactly one point; so do the second 2^m (the half-split's halves).
+TEST(Sampler, PrefixesAreNets) {
+  for (uint32_t seed : {3u, 77u, 0x12345678u})
+    for (uint32_t m : {4u, 7u, 10u})
+      for (uint32_t start : {0u, 1u << m}) {
+        const uint32_t n = 1u << m;
+        for (uint32_t a = 0; a <= m; ++a) {
+          std::set<std::pair<uint32_t, uint32_t>> cells;
+          for (uint32_t i = start; i < start + n; ++i) {
+            const glm::vec2 p = sobol2D(i, seed);
+            cells.insert({uint32_t(p.x * float(1u << a)), uint32_t(p.y * float(1u << (m - a)))});
+          }
+          ASSERT_EQ(cells.size(), n) << "seed " << seed << " m " << m << " a " << a << " start " << start;
+        }
+      }
+}
+
+TEST(Sampler, PointsStayInsideTheUnitSquare) {
+  for (uint32_t seed : {0u, 0xFFFFFFFFu})
+    for (uint32_t i = 0; i < 100000; ++i) {
+      const glm::vec2 p = sobol2D(i, seed);
+      ASSERT_GE(p.x, 0.0f);
+      ASSERT_LT(p.x, 1.0f);
+      ASSERT_GE(p.y, 0.0f);
+      ASSERT_LT(p.y, 1.0f);
+    }
+}
