@@ -130,9 +130,10 @@ def main():
           f"{m['samples']} samples per texel, D = {m['distance']:g}, {m['threads']} threads, best of {m['repeat']} "
           "alternating runs. The plain loop is written in the benchmark: its own Embree scene with default flags "
           "and build quality, `rtcOccluded1` for every ray, the same origins and directions, TBB over texels. "
-          "The baker uses robust traversal (which the plain loop does not: it keeps rays from slipping through "
-          "where faces meet) and casts its rays as streams of 16 texels (`rtcOccluded1M`; each texel's first 16 "
-          "rays with `rtcIntersect1M`, whose closest hits tell back faces for the inside flag).\n",
+          "The baker's scene has default flags too (the map bake casts in a frame near its block instead of "
+          "with robust traversal: `bake/trace/ray_scene.cpp`) and casts its rays as streams of 16 texels "
+          "(`rtcOccluded1M`; each texel's first 16 rays with `rtcIntersect1M`, whose closest hits tell back faces "
+          "for the inside flag).\n",
           "| | rays | seconds | rays/s | hits |",
           "|---|---|---|---|---|",
           f"| plain Embree loop | {m['plain']['rays']:,.0f} | {m['plain']['seconds']:.3f} | {m['plain']['raysPerSecond']:.3g} | {m['plain']['hits']:,} |",

@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   TexelRasterOptions ro;
   ro.width = ro.height = res;
   const TexelMap texels = rasterizeTexels(mesh, ro);
-  BlockScene scene(mesh, false);
+  BlockScene scene(mesh, false, /*robust=*/false);  // as the map bake's (block_bake.cpp)
   const RTCScene plain = plainEmbreeScene(mesh);
   std::vector<uint32_t> covered;
   for (size_t i = 0; i < texels.texels(); ++i)

@@ -60,8 +60,8 @@ inline BlockMesh cornerBlock() {
 }
 
 // A closed axis-aligned box [lo, hi]; inward = true makes every face look into the box. Faces get
-// the six cells of a 3 x 2 UV grid (with a margin), so no UVs overlap.
-inline void addBox(BlockMesh& m, glm::vec3 lo, glm::vec3 hi, bool inward) {
+// the six cells of a 3 x 2 UV grid (with a margin), so no UVs overlap; each face is cells x cells quads.
+inline void addBox(BlockMesh& m, glm::vec3 lo, glm::vec3 hi, bool inward, int cells = 1) {
   glm::vec3 s = hi - lo;
   struct F { glm::vec3 c, u, v; };
   // Outward-facing definitions (cross(u, v) points out of the box).
@@ -76,8 +76,8 @@ inline void addBox(BlockMesh& m, glm::vec3 lo, glm::vec3 hi, bool inward) {
   for (int f = 0; f < 6; ++f) {
     float cu = float(f % 3) / 3.0f, cv = float(f / 3) / 2.0f;
     UvRect r{cu + 0.02f, cv + 0.02f, cu + 1.0f / 3 - 0.02f, cv + 0.5f - 0.02f};
-    if (inward) addQuad(m, faces[f].c, faces[f].v, faces[f].u, r);
-    else addQuad(m, faces[f].c, faces[f].u, faces[f].v, r);
+    if (inward) addQuad(m, faces[f].c, faces[f].v, faces[f].u, r, cells, cells);
+    else addQuad(m, faces[f].c, faces[f].u, faces[f].v, r, cells, cells);
   }
 }
 

@@ -262,6 +262,43 @@ TEST(Stiff, NonManifoldMeshBakes) {
   EXPECT_GT(tips, 2u);
 }
 
+// A block exported far from its origin (a kit piece left where it stood in a level, 1000 times its size
+// away): float steps there are 1/16000 of its size, so texel samples on its concave edges rounded off the
+// surface and half of their rays leaked (a closed box: 1e-4 to 6e-4 of its rays). The map bake casts in
+// a frame near the block (ray_scene.h, rayFrameOrigin): the far box bakes the same map as one at the
+// origin, bit for bit, and its position map is the origin's moved.
+TEST(Stiff, BlockFarFromTheOriginBakesAsAtTheOrigin) {
+  const fs::path dir = scratchDir("far_box");
+  BlockMesh nearBox, farBox;
+  addBox(nearBox, {-1, -1, -1}, {1, 1, 1}, /*inward=*/true, 8);  // vertices on multiples of 1/4: exact at 1000
+  farBox = nearBox;
+  transformMesh(farBox, 1.0f, glm::vec3(1000.0f));
+  writeGlb(dir / "near.glb", nearBox);
+  writeGlb(dir / "far.glb", farBox);
+  BakeOptions o;
+  o.resolution = 128, o.samples = 256, o.distance = 4.0f, o.grid = false;
+  bakeBlockFile(dir / "near.glb", dir / "out", o);
+  bakeBlockFile(dir / "far.glb", dir / "out", o);
+  const ExrImage nearAo = readExr(dir / "out" / "near.ao.exr"), farAo = readExr(dir / "out" / "far.ao.exr");
+  const ExrImage nearPos = readExr(dir / "out" / "near.position.exr"), farPos = readExr(dir / "out" / "far.position.exr");
+  size_t covered = 0, open = 0;
+  const std::vector<float>& A = *nearPos.plane("A");
+  const std::vector<float>* nearXyz[3] = {nearPos.plane("R"), nearPos.plane("G"), nearPos.plane("B")};
+  const std::vector<float>* farXyz[3] = {farPos.plane("R"), farPos.plane("G"), farPos.plane("B")};
+  for (size_t i = 0; i < A.size(); ++i) {
+    ASSERT_EQ(farAo.planes[0][i], nearAo.planes[0][i]) << "texel " << i;
+    if (A[i] == 0.0f) continue;
+    ++covered;
+    open += nearAo.planes[0][i] > 0.0f;  // a ray that left the closed box
+    for (int k = 0; k < 3; ++k) ASSERT_NEAR((*farXyz[k])[i], (*nearXyz[k])[i] + 1000.0f, 1e-4f) << "texel " << i;
+  }
+  EXPECT_GT(covered, 5000u);
+  // Without robust traversal an edge between two triangles can let a ray through (1e-7 of the rays):
+  // at most a few texels of 1.7 M rays, each by 1/256.
+  EXPECT_LE(open, 3u);
+  std::printf("closed box: %zu covered texels, %zu with a leaked ray\n", covered, open);
+}
+
 TEST(Stiff, OneByOneMapBakes) {
   fs::path d = scratchDir("stiff-1x1");
   BlockMesh m;

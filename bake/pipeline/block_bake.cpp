@@ -2,6 +2,7 @@
 #include "bake/pipeline/block_bake.h"
 
 #include <algorithm>
+#include <memory>
 #include <cctype>
 #include <chrono>
 #include <cstdio>
@@ -114,7 +115,9 @@ size_t estimateBakeBytes(size_t triangles, size_t vertices, const BakeOptions& o
   size_t ao = texels * (4 + 4 + 4 + 1 + 1 + 4);  // visibility, error, rays, inside, capped, covered list
   size_t gutter = texels * (4 + 8 + 4 + 4 + 1);   // sources and the distance transform's planes
   size_t exr = texels * 4 * 4 * 2;                // the largest image (RGBA float) and its plane copies
-  size_t scene = triangles * 120 + vertices * 40;  // Embree BVH and our per-triangle arrays
+  // Embree BVH and our per-triangle arrays, for the map's scene and the grid's (robust traversal), and
+  // the mesh copied into the map's frame.
+  size_t scene = (triangles * 120 + vertices * 40) * (o.grid ? 2 : 1) + triangles * 16 + vertices * 32;
   size_t grid = o.grid ? size_t(o.gridPoints) * o.gridPoints * o.gridPoints * (4 + 4 + 12 + 1 + 1 + 40) : 0;
   return raster + ao + gutter + exr + scene + grid;
 }
@@ -265,11 +268,15 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
   ro.width = ro.height = o.resolution;
   ro.supersample = o.supersample;
   if (progress && !progress("texels", 0.0)) throw InterruptedError();
-  TexelMap texels = rasterizeTexels(mesh, ro);
+  // The map's texels and rays in a frame near the block (ray_scene.h, rayFrameOrigin); its position map
+  // goes back to block space.
+  const glm::dvec3 frame = rayFrameOrigin(bounds(mesh));
+  const BlockMesh local = meshInFrame(mesh, frame);
+  TexelMap texels = rasterizeTexels(local, ro);
   if (interruptFlag()) throw InterruptedError();
   const std::string uvName = "TEXCOORD_" + std::to_string(eff.uvSet);
   // A UV set made for colour (palette lookups, tiling atlases) cannot carry an AO map.
-  const UvQuality quality = measureUvQuality(mesh, texels, eff.uvSet);
+  const UvQuality quality = measureUvQuality(local, texels, eff.uvSet);
   const std::string unusable = uvUnusableReason(quality);
   if (!unusable.empty()) {
     // Generated UVs are clean except where a mesh placed by several nodes shares its charts (warned by the unwrap).
@@ -300,7 +307,10 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
   lap("raster");
 
   // Rays.
-  BlockScene scene(mesh, o.ignoreBackfaces);
+  // The map's rays without robust traversal, the grid's with it (ray_scene.cpp): two scenes when both are baked.
+  BlockScene scene(local, o.ignoreBackfaces, /*robust=*/false);
+  std::unique_ptr<BlockScene> gridScene;
+  if (o.grid) gridScene = std::make_unique<BlockScene>(mesh, o.ignoreBackfaces, /*robust=*/true);
   lap("bvh");
   AoBakeOptions ao;
   ao.samples = o.samples;
@@ -328,7 +338,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
     go.direction = o.gridDirection;
     go.seed = o.seed;
     try {
-      grid = bakeGrid(scene, go, progress);
+      grid = bakeGrid(*gridScene, go, progress);
     } catch (const InputError& e) {
       throw InputError(pathString(input) + ": " + e.what());
     }
@@ -340,6 +350,9 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
   std::vector<int32_t> src = gutterSources(texels.covered, o.resolution, o.resolution, G);
   std::vector<float> V = baked.visibility;
   std::vector<glm::vec3> P = texels.position, Nm = texels.normal;
+  if (frame != glm::dvec3(0.0))
+    for (size_t i = 0; i < P.size(); ++i)
+      if (texels.covered[i]) P[i] = glm::vec3(glm::dvec3(P[i]) + frame);
   applyGutter(V, src);
   applyGutter(P, src);
   applyGutter(Nm, src);

@@ -9,6 +9,8 @@
 #include <memory>
 #include <set>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "bake/trace/ao_bake.h"
 #include "bake/runtime/compositor.h"
 #include "bake/trace/contact_probe.h"
@@ -38,6 +40,7 @@ struct RefBlock {
   BlockMesh mesh;
   TexelMap texels;
   std::unique_ptr<BlockScene> scene;
+  glm::dmat4 fromFrame{1.0};  // the mesh's frame (the block bake's, rayFrameOrigin) -> block space
   int gutter = 0;
   int samples = 256;         // the block's fixed sample count, or
   double targetError = 0.0;  // its adaptive target (> 0) and cap
@@ -89,13 +92,17 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
       GltfLoadResult loaded = loadGltf(R.baked.input, lo);
       if (hashFiles(loaded.files) != R.baked.json.at("inputHash").get<std::string>())
         throw InputError(pathString(R.baked.input) + " changed since the block was baked; bake it again");
-      R.mesh = std::move(loaded.mesh);
+      // Texels and rays in the block bake's frame and scene flags (ray_scene.h), so a lone block's
+      // reference is its bake.
+      const glm::dvec3 frame = rayFrameOrigin(bounds(loaded.mesh));
+      R.mesh = meshInFrame(loaded.mesh, frame);
+      R.fromFrame = glm::translate(glm::dmat4(1.0), frame);
       TexelRasterOptions ro;
       ro.width = R.baked.width, ro.height = R.baked.height, ro.supersample = ss;
       need += texelMapBytesEstimate(R.mesh, ro) + R.mesh.triangles.size() * 160;
       checkMemory(need, lname + ": the reference bake");
       R.texels = rasterizeTexels(R.mesh, ro);
-      R.scene = std::make_unique<BlockScene>(R.mesh, R.ignoreBackfaces);
+      R.scene = std::make_unique<BlockScene>(R.mesh, R.ignoreBackfaces, /*robust=*/false);
     } catch (const InputError& e) {
       throw InputError(who + ": " + e.what());
     } catch (const nlohmann::json::exception& e) {
@@ -107,12 +114,13 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
 
   // Level space: the world shifted to a level origin (float precision far from the world origin).
   std::vector<Box3> worldBoxes;
-  for (const auto& inst : layout.instances) worldBoxes.push_back(transformBox(blocks[inst.blockIndex].scene->bounds(), inst.transform));
+  for (const auto& inst : layout.instances)
+    worldBoxes.push_back(transformBox(blocks[inst.blockIndex].scene->bounds(), inst.transform * blocks[inst.blockIndex].fromFrame));
   const glm::dvec3 origin = levelOrigin(worldBoxes);
   std::vector<glm::dmat4> toLevel;
   std::vector<int> instBlock;
   for (const auto& inst : layout.instances) {
-    glm::dmat4 m = inst.transform;
+    glm::dmat4 m = inst.transform * blocks[inst.blockIndex].fromFrame;
     m[3] -= glm::dvec4(origin, 0.0);
     toLevel.push_back(m);
     instBlock.push_back(inst.blockIndex);

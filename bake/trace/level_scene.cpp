@@ -8,7 +8,7 @@ LevelScene::LevelScene(const std::vector<const BlockScene*>& blocks, const std::
                        const std::vector<glm::dmat4>& transforms) {
   RTCDevice dev = embreeDevice();
   scene_ = rtcNewScene(dev);
-  rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);  // as the block scenes (ray_scene.cpp)
+  // No robust traversal, as the map bake's block scenes (ray_scene.cpp): a lone block's reference is its bake.
   instanceScene_.resize(transforms.size());
   toBlock_.resize(transforms.size());
   for (size_t i = 0; i < transforms.size(); ++i) {

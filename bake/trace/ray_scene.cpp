@@ -71,15 +71,17 @@ void checkEmbree(const char* what) {
   }
 }
 
-BlockScene::BlockScene(const BlockMesh& mesh, bool ignoreBackfaces) {
+BlockScene::BlockScene(const BlockMesh& mesh, bool ignoreBackfaces, bool robust) {
   RTCDevice dev = embreeDevice();
   scene_ = rtcNewScene(dev);
-  // Robust traversal: without it rays slip through where two faces meet at a concave corner (a texel in
-  // the corner of a closed box saw 1 of its 256 rays escape, MapBake.FloorOfAClosedBoxIsFullyOccluded;
-  // against watertight meshes, 0.15-5 % of rays aimed exactly at edges escaped, none of 6 M random ones). It costs about 12 % of the rays/s,
-  // which the bakes' ray streams more than win back (docs/benchmarks.md). Embree's default build quality:
-  // the high-quality build traced no faster here.
-  rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
+  // Robust traversal (conservative box tests, watertight Pluecker triangle tests) for the grid bake: a
+  // grid point lying exactly on a sheet on a grid plane finds both of its sides only with it
+  // (GridBake.PointsOnASheetTakeBothSides). The map bake's rays start off the surface; without robust
+  // traversal they cast 14 % faster (the heightfield at 256 x 256) and a closed box leaks 1e-7 of its
+  // rays near its origin (6 to 8 rays of 55 M; none with it), but 4e-3 when the box sits 1000 times its
+  // size from the origin, so the map bake casts in a frame near its block (rayFrameOrigin). Embree's
+  // default build quality: the high-quality build traced no faster here.
+  if (robust) rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
   const size_t nt = mesh.triangles.size();
   normals_.resize(nt);
   doubleSided_.resize(nt);
@@ -114,6 +116,23 @@ BlockScene::BlockScene(const BlockMesh& mesh, bool ignoreBackfaces) {
   checkEmbree("building the block's Embree scene");
   float s = bounds_.maxExtent();
   scale_ = s > 0 && std::isfinite(s) ? s : 1e-30f;
+}
+
+glm::dvec3 rayFrameOrigin(const Box3& b) {
+  glm::dvec3 o(0.0);
+  if (b.empty()) return o;
+  for (int k = 0; k < 3; ++k) {
+    const double lo = b.lo[k], hi = b.hi[k];
+    if (std::min(std::fabs(lo), std::fabs(hi)) > hi - lo && lo * hi > 0) o[k] = double(float(0.5 * (lo + hi)));
+  }
+  return o;
+}
+
+BlockMesh meshInFrame(const BlockMesh& mesh, const glm::dvec3& origin) {
+  BlockMesh m = mesh;
+  if (origin == glm::dvec3(0.0)) return m;
+  for (auto& p : m.positions) p = glm::vec3(glm::dvec3(p) - origin);
+  return m;
 }
 
 BlockScene::~BlockScene() {

@@ -28,7 +28,9 @@ void checkEmbree(const char* what);
 class BlockScene {
  public:
   // ignoreBackfaces: back faces of single-sided materials let rays through (an intersection filter).
-  BlockScene(const BlockMesh& mesh, bool ignoreBackfaces);
+  // robust: Embree's robust traversal (RTC_SCENE_FLAG_ROBUST), which the grid bake needs (see the
+  // constructor); the map bake does without it in a frame near its block (rayFrameOrigin).
+  BlockScene(const BlockMesh& mesh, bool ignoreBackfaces, bool robust = true);
   ~BlockScene();
   BlockScene(const BlockScene&) = delete;
   BlockScene& operator=(const BlockScene&) = delete;
@@ -52,6 +54,17 @@ class BlockScene {
   Box3 bounds_;
   float scale_ = 1.0f;
 };
+
+// Where a block's map-bake frame puts its origin: its bounding box's centre rounded to a float on each
+// axis where the box lies farther from 0 than its own extent there, else 0 (a block modelled around its
+// origin keeps its coordinates). Vertex coordinates minus this origin are exact in float (Sterbenz), and
+// points near the block get the precision of a block at the origin: a block exported 1000 times its size
+// from the origin has float steps of 1/16000 of its size, so a texel sample on a concave edge rounds off
+// the surface and half of its rays leak (a closed box there leaked 1e-4 to 6e-4 of its rays with robust
+// traversal, none in this frame).
+glm::dvec3 rayFrameOrigin(const Box3& bounds);
+// The mesh moved by -origin (positions in double, rounded once).
+BlockMesh meshInFrame(const BlockMesh& mesh, const glm::dvec3& origin);
 
 // One ray against a scene. Origin and direction in the scene's space; tfar may be INFINITY.
 struct Hit {
