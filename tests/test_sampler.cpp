@@ -1,11 +1,15 @@
-// The bakes' sampler (bake/trace/sampler.h) against its definition: Sobol's second dimension from its
+// The bakes' sampler (bake/trace/sampler.h) against its definition: the polynomial sin/cos against
+// libm in double over every float the sampler makes, the vectorized direction batches against one at a time, Sobol's second dimension from its
 // direction numbers, the scrambled points as the nested uniform scrambles of Burley 2020 with every bit
 // reversal written out, and the net property that the error estimate's half-split relies on.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <set>
+#include <vector>
 #include <utility>
 
+#include "bake/trace/ao_bake.h"
 #include "bake/trace/sampler.h"
 
 using namespace aobake;
@@ -77,4 +81,54 @@ TEST(Sampler, PointsStayInsideTheUnitSquare) {
       ASSERT_GE(p.y, 0.0f);
       ASSERT_LT(p.y, 1.0f);
     }
+}
+
+// Every argument the sampler produces (multiples of 2^-24 in [0, 1)): within 1.5e-7 of sin and cos in
+// double, and on the unit circle.
+TEST(Sampler, SinCosOfEveryArgument) {
+  double worst = 0, worstNorm = 0;
+  for (uint32_t k = 0; k < (1u << 24); ++k) {
+    const float v = float(int32_t(k)) * 0x1p-24f;
+    float s, c;
+    sinCos2Pi(v, s, c);
+    const double a = 2.0 * M_PI * double(v);
+    worst = std::max({worst, std::fabs(double(s) - std::sin(a)), std::fabs(double(c) - std::cos(a))});
+    worstNorm = std::max(worstNorm, std::fabs(double(s) * s + double(c) * c - 1.0));
+  }
+  std::printf("sinCos2Pi: worst error %.3g, worst |s^2 + c^2 - 1| %.3g\n", worst, worstNorm);
+  EXPECT_LT(worst, 1.5e-7);
+  EXPECT_LT(worstNorm, 3e-7);
+}
+
+// The bake's vectorized batches (AVX2 where the CPU has it) give aoRayDirection's bits, for frames whose
+// shading normal leans past the geometric one (reflected directions), runs that start anywhere and
+// lengths that leave a partial vector.
+TEST(Sampler, DirectionBatchesMatchOneAtATime) {
+  const glm::vec3 normals[] = {{0, 0, 1}, {0, 0, -1}, {0, 1, 0}, {0.6f, -0.8f, 0}, {0.3f, 0.9f, -0.3f}};
+  const glm::vec3 tilts[] = {{0, 0, 0}, {0.5f, 0, 0}, {0, -0.9f, 0.2f}};
+  size_t reflected = 0, checked = 0;
+  for (const glm::vec3& n : normals)
+    for (const glm::vec3& tilt : tilts) {
+      TexelSample s;
+      s.n = glm::normalize(n);
+      s.ng = glm::normalize(n + tilt);
+      const AoRayFrame f = aoRayFrame(s);
+      for (uint32_t seed : {1u, 0xC0FFEEu})
+        for (uint32_t i0 : {0u, 5u, 16u, 1000u})
+          for (uint32_t count : {1u, 7u, 8u, 9u, 300u}) {
+            std::vector<float> x(count), y(count), z(count);
+            aoRayDirections(f, i0, count, seed, x.data(), y.data(), z.data());
+            for (uint32_t k = 0; k < count; ++k) {
+              const glm::vec3 d = aoRayDirection(f, i0 + k, seed);
+              ASSERT_EQ(x[k], d.x) << k;
+              ASSERT_EQ(y[k], d.y) << k;
+              ASSERT_EQ(z[k], d.z) << k;
+              ASSERT_GT(glm::dot(d, s.ng), 0.0f);
+              const glm::vec3 l = cosineHemisphere(sobol2D(i0 + k, seed));
+              reflected += glm::dot(f.t * l.x + f.b * l.y + f.n * l.z, s.ng) <= 0.0f;
+              ++checked;
+            }
+          }
+    }
+  EXPECT_GT(reflected, 100u) << "of " << checked;
 }

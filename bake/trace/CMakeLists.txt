@@ -9,3 +9,7 @@ add_library(aobake_trace STATIC
   gutter.cpp
 )
 target_link_libraries(aobake_trace PUBLIC aobake_runtime embree TBB::tbb)
+# No errno from square roots and no floating-point traps (neither changes a value), so the direction
+# loops (aoRayDirections) vectorize; no contraction into
+# FMA, so a build for a CPU that has it casts the rays its vector and scalar paths agree on.
+target_compile_options(aobake_trace PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno -fno-trapping-math -ffp-contract=off>)

@@ -23,6 +23,36 @@ AoBakeResult bakeAo(const BlockScene& scene, const TexelMap& texels, const AoBak
   return bakeAo(t, texels, opt, progress);
 }
 
+namespace {
+
+// aoRayDirection for consecutive samples: integer hashing, square roots and the polynomial sin/cos,
+// which the compiler vectorizes where the target has 32-bit vector multiplies (SSE4.1 and up).
+inline void directionsLoop(const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed,
+                                                  float* __restrict x, float* __restrict y, float* __restrict z) {
+  for (uint32_t k = 0; k < n; ++k) {
+    const glm::vec3 d = aoRayDirection(f, i0 + k, seed);
+    x[k] = d.x, y[k] = d.y, z[k] = d.z;
+  }
+}
+
+// 8 lanes. The avx2 target does not enable FMA, and the library is built without contraction
+// (CMakeLists.txt), so both versions give aoRayDirection's bits (Sampler.DirectionBatchesMatchOneAtATime).
+[[gnu::target("avx2"), gnu::flatten]] void directionsAvx2(const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed, float* x,
+                                            float* y, float* z) {
+  directionsLoop(f, i0, n, seed, x, y, z);
+}
+
+[[gnu::flatten]] void directionsBaseline(const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y, float* z) {
+  directionsLoop(f, i0, n, seed, x, y, z);
+}
+
+}  // namespace
+
+void aoRayDirections(const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y, float* z) {
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  (avx2 ? directionsAvx2 : directionsBaseline)(f, i0, n, seed, x, y, z);
+}
+
 std::string aoEstimatorName(const AoBakeOptions& opt) {
   std::string s = "half-split: |m1 - m2| / 2 / sqrt(2^1.5 - 1) of the means of the two halves of the texel's scrambled "
                   "Sobol sequence";
@@ -99,6 +129,7 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
       std::vector<RTCRayHit> probeRays;
       std::vector<RTCRay> occlusionRays;
       std::vector<RayRef> probeRefs, occlusionRefs;
+      std::vector<float> dx, dy, dz;
       auto setRay = [&](RTCRay& ray, const glm::vec3& org, const glm::vec3& dir) {
         ray.org_x = org.x, ray.org_y = org.y, ray.org_z = org.z;
         ray.dir_x = dir.x, ray.dir_y = dir.y, ray.dir_z = dir.z;
@@ -125,9 +156,13 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
           // first half's and the new ones below end/2 are too.
           const uint32_t n = rays[k], end = n + count[w], half = end / 2;
           firstHalf[k] = hits[k];
+          if (sn == 1) {  // one sample point: its directions a vector at a time
+            dx.resize(end - n), dy.resize(end - n), dz.resize(end - n);
+            aoRayDirections(frames[f0], n, end - n, seed, dx.data(), dy.data(), dz.data());
+          }
           for (uint32_t i = n; i < end; ++i) {
             const uint32_t j = f0 + (sn == 1 ? 0 : i % sn);
-            const glm::vec3 dir = aoRayDirection(frames[j], i, seed);
+            const glm::vec3 dir = sn == 1 ? glm::vec3(dx[i - n], dy[i - n], dz[i - n]) : aoRayDirection(frames[j], i, seed);
             if (i < probes) {
               probeRays.emplace_back();
               RTCRayHit& rh = probeRays.back();

@@ -90,10 +90,14 @@ inline AoRayFrame aoRayFrame(const TexelSample& s) {
 inline glm::vec3 aoRayDirection(const AoRayFrame& f, uint32_t i, uint32_t seed) {
   glm::vec3 l = cosineHemisphere(sobol2D(i, seed));
   glm::vec3 d = f.t * l.x + f.b * l.y + f.n * l.z;
-  float dn = glm::dot(d, f.ng);
-  if (dn <= 0.0f) d -= (2.0f * dn) * f.ng;  // discard nothing: reflect into the upper half-space
+  const float dn = glm::dot(d, f.ng);
+  d -= (dn <= 0.0f ? 2.0f * dn : 0.0f) * f.ng;  // discard nothing: reflect into the upper half-space
   return glm::normalize(d);
 }
+
+// The directions of samples [i0, i0 + n) of one sample point, aoRayDirection's bits, several at a time
+// (vectorized, AVX2 where the CPU has it): n floats each to x, y and z.
+void aoRayDirections(const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y, float* z);
 
 inline glm::vec3 aoRayDirection(const TexelSample& s, uint32_t i, uint32_t seed) {
   return aoRayDirection(aoRayFrame(s), i, seed);

@@ -75,7 +75,7 @@ inline glm::vec2 sobol2D(uint32_t i, uint32_t seed) {
   uint32_t x = reverseBits(laineKarras(idx, hashCombine(seed, 0x6A09E667u)));  // scramble(sobol0(idx))
   uint32_t y = reverseBits(laineKarras(supersetParity(idx), hashCombine(seed, 0xBB67AE85u)));  // scramble(sobol1(idx))
   // 24 bits so the float is exact and strictly below 1.
-  return glm::vec2(float(x >> 8) * 0x1p-24f, float(y >> 8) * 0x1p-24f);
+  return glm::vec2(float(int32_t(x >> 8)) * 0x1p-24f, float(int32_t(y >> 8)) * 0x1p-24f);
 }
 
 // Orthonormal basis around unit n (Duff et al. 2017, "Building an Orthonormal Basis, Revisited").
@@ -87,11 +87,31 @@ inline void orthonormalBasis(const glm::vec3& n, glm::vec3& t, glm::vec3& b) {
   b = glm::vec3(c, sign + n.y * n.y * a, -n.y);
 }
 
+// sin and cos of 2 pi v for v in [0, 1): v's octant, then Taylor polynomials on [0, pi/4] (truncation
+// below 2e-11, a few float roundings), the octant's swap and signs as selects. Plain float multiplies
+// and adds in a fixed order, so a scalar call and a vectorized loop (aoRayDirections) give the same bits.
+inline void sinCos2Pi(float v, float& s, float& c) {
+  const float v8 = v * 8.0f;
+  const int o = int(v8);          // 0..7: v8 <= 8 - 2^-21
+  const float f = v8 - float(o);  // exact
+  const float g = (o & 1) ? 1.0f - f : f;
+  const float t = g * 0.785398163397448309616f;
+  const float t2 = t * t;
+  const float sn = t * (1.0f + t2 * (-1.0f / 6.0f + t2 * (1.0f / 120.0f + t2 * (-1.0f / 5040.0f + t2 * (1.0f / 362880.0f)))));
+  const float cs =
+      1.0f + t2 * (-0.5f + t2 * (1.0f / 24.0f + t2 * (-1.0f / 720.0f + t2 * (1.0f / 40320.0f + t2 * (-1.0f / 3628800.0f)))));
+  // Octant o covers [o, o + 1) pi/4: o = 1, 2, 5, 6 swap sin and cos; cos < 0 for o = 2..5, sin < 0 for o = 4..7.
+  const bool swap = ((o + 1) & 2) != 0;
+  const float x = swap ? sn : cs, y = swap ? cs : sn;
+  c = (o >= 2 && o <= 5) ? -x : x;
+  s = o >= 4 ? -y : y;
+}
+
 // Cosine-weighted direction about +Z (Malley's method): pdf = cos(theta)/pi.
 inline glm::vec3 cosineHemisphere(glm::vec2 u) {
-  float r = std::sqrt(u.x);
-  float phi = 6.28318530717958647692f * u.y;
-  return glm::vec3(r * std::cos(phi), r * std::sin(phi), std::sqrt(std::max(0.0f, 1.0f - u.x)));
+  float r = std::sqrt(u.x), s, c;
+  sinCos2Pi(u.y, s, c);
+  return glm::vec3(r * c, r * s, std::sqrt(std::max(0.0f, 1.0f - u.x)));
 }
 
 // Uniform direction on the unit sphere: pdf = 1/(4 pi).
