@@ -117,9 +117,9 @@ inline glm::vec3 cosineHemisphere(glm::vec2 u) {
 // Uniform direction on the unit sphere: pdf = 1/(4 pi).
 inline glm::vec3 uniformSphere(glm::vec2 u) {
   float z = 1.0f - 2.0f * u.x;
-  float r = std::sqrt(std::max(0.0f, 1.0f - z * z));
-  float phi = 6.28318530717958647692f * u.y;
-  return glm::vec3(r * std::cos(phi), r * std::sin(phi), z);
+  float r = std::sqrt(std::max(0.0f, 1.0f - z * z)), s, c;
+  sinCos2Pi(u.y, s, c);
+  return glm::vec3(r * c, r * s, z);
 }
 
 }  // namespace aobake
