@@ -2,12 +2,13 @@
 #include "bake/pipeline/block_bake.h"
 
 #include <algorithm>
-#include <memory>
 #include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <memory>
+#include <optional>
 
 #include <tbb/parallel_for.h>
 
@@ -271,7 +272,9 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
   // The map's texels and rays in a frame near the block (ray_scene.h, rayFrameOrigin); its position map
   // goes back to block space.
   const glm::dvec3 frame = rayFrameOrigin(bounds(mesh));
-  const BlockMesh local = meshInFrame(mesh, frame);
+  std::optional<BlockMesh> moved;
+  if (frame != glm::dvec3(0.0)) moved = meshInFrame(mesh, frame);
+  const BlockMesh& local = moved ? *moved : mesh;
   TexelMap texels = rasterizeTexels(local, ro);
   if (interruptFlag()) throw InterruptedError();
   const std::string uvName = "TEXCOORD_" + std::to_string(eff.uvSet);

@@ -95,7 +95,7 @@ json referenceLevel(const fs::path& layoutFile, const fs::path& outDir, const Re
       // Texels and rays in the block bake's frame and scene flags (ray_scene.h), so a lone block's
       // reference is its bake.
       const glm::dvec3 frame = rayFrameOrigin(bounds(loaded.mesh));
-      R.mesh = meshInFrame(loaded.mesh, frame);
+      R.mesh = meshInFrame(std::move(loaded.mesh), frame);
       R.fromFrame = glm::translate(glm::dmat4(1.0), frame);
       TexelRasterOptions ro;
       ro.width = R.baked.width, ro.height = R.baked.height, ro.supersample = ss;

@@ -10,6 +10,6 @@ add_library(aobake_trace STATIC
 )
 target_link_libraries(aobake_trace PUBLIC aobake_runtime embree TBB::tbb)
 # No errno from square roots and no floating-point traps (neither changes a value), so the direction
-# loops (aoRayDirections) vectorize; no contraction into
-# FMA, so a build for a CPU that has it casts the rays its vector and scalar paths agree on.
+# loops (aoRayDirections) vectorize; no contraction into FMA, so a build for a CPU that has it still
+# casts the rays its vector and scalar paths agree on.
 target_compile_options(aobake_trace PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno -fno-trapping-math -ffp-contract=off>)

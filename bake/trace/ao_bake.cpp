@@ -27,8 +27,8 @@ namespace {
 
 // aoRayDirection for consecutive samples: integer hashing, square roots and the polynomial sin/cos,
 // which the compiler vectorizes where the target has 32-bit vector multiplies (SSE4.1 and up).
-inline void directionsLoop(const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed,
-                                                  float* __restrict x, float* __restrict y, float* __restrict z) {
+inline void directionsLoop(const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed, float* __restrict x,
+                           float* __restrict y, float* __restrict z) {
   for (uint32_t k = 0; k < n; ++k) {
     const glm::vec3 d = aoRayDirection(f, i0 + k, seed);
     x[k] = d.x, y[k] = d.y, z[k] = d.z;
@@ -36,13 +36,15 @@ inline void directionsLoop(const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_
 }
 
 // 8 lanes. The avx2 target does not enable FMA, and the library is built without contraction
-// (CMakeLists.txt), so both versions give aoRayDirection's bits (Sampler.DirectionBatchesMatchOneAtATime).
-[[gnu::target("avx2"), gnu::flatten]] void directionsAvx2(const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed, float* x,
-                                            float* y, float* z) {
+// (bake/trace/CMakeLists.txt), so both versions give aoRayDirection's bits
+// (Sampler.DirectionBatchesMatchOneAtATime). flatten: the whole loop body inlined, so it vectorizes.
+[[gnu::target("avx2"), gnu::flatten]] void directionsAvx2(const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed,
+                                                         float* x, float* y, float* z) {
   directionsLoop(f, i0, n, seed, x, y, z);
 }
 
-[[gnu::flatten]] void directionsBaseline(const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y, float* z) {
+[[gnu::flatten]] void directionsBaseline(const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed, float* x,
+                                         float* y, float* z) {
   directionsLoop(f, i0, n, seed, x, y, z);
 }
 

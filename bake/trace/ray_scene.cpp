@@ -128,11 +128,10 @@ glm::dvec3 rayFrameOrigin(const Box3& b) {
   return o;
 }
 
-BlockMesh meshInFrame(const BlockMesh& mesh, const glm::dvec3& origin) {
-  BlockMesh m = mesh;
-  if (origin == glm::dvec3(0.0)) return m;
-  for (auto& p : m.positions) p = glm::vec3(glm::dvec3(p) - origin);
-  return m;
+BlockMesh meshInFrame(BlockMesh mesh, const glm::dvec3& origin) {
+  if (origin != glm::dvec3(0.0))
+    for (auto& p : mesh.positions) p = glm::vec3(glm::dvec3(p) - origin);
+  return mesh;
 }
 
 BlockScene::~BlockScene() {

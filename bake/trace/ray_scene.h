@@ -64,7 +64,7 @@ class BlockScene {
 // traversal, none in this frame).
 glm::dvec3 rayFrameOrigin(const Box3& bounds);
 // The mesh moved by -origin (positions in double, rounded once).
-BlockMesh meshInFrame(const BlockMesh& mesh, const glm::dvec3& origin);
+BlockMesh meshInFrame(BlockMesh mesh, const glm::dvec3& origin);
 
 // One ray against a scene. Origin and direction in the scene's space; tfar may be INFINITY.
 struct Hit {
