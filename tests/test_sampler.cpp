@@ -10,6 +10,8 @@
 #include <utility>
 
 #include "bake/trace/ao_bake.h"
+#include "bake/trace/direction_batch.h"
+#include "bake/trace/grid_bake.h"
 #include "bake/trace/sampler.h"
 
 using namespace aobake;
@@ -131,4 +133,21 @@ TEST(Sampler, DirectionBatchesMatchOneAtATime) {
           }
     }
   EXPECT_GT(reflected, 100u) << "of " << checked;
+}
+
+// The grid's batches likewise (gridRayDirection: the uniform sphere).
+TEST(Sampler, GridDirectionBatchesMatchOneAtATime) {
+  for (uint32_t seed : {1u, 0xC0FFEEu, 0xFFFFFFFFu})
+    for (uint32_t i0 : {0u, 3u, 16u, 4000u})
+      for (uint32_t count : {1u, 15u, 16u, 17u, 1024u}) {
+        std::vector<float> x(count), y(count), z(count);
+        gridRayDirections(i0, count, seed, x.data(), y.data(), z.data());
+        for (uint32_t k = 0; k < count; ++k) {
+          const glm::vec3 d = gridRayDirection(i0 + k, seed);
+          ASSERT_EQ(x[k], d.x) << k;
+          ASSERT_EQ(y[k], d.y) << k;
+          ASSERT_EQ(z[k], d.z) << k;
+          ASSERT_NEAR(glm::length(d), 1.0f, 1e-6f);
+        }
+      }
 }

@@ -10,6 +10,7 @@
 
 #include <glm/gtc/matrix_inverse.hpp>
 
+#include "bake/trace/direction_batch.h"
 #include "bake/trace/ray_origin.h"
 
 namespace aobake {
@@ -21,38 +22,6 @@ AoBakeResult bakeAo(const BlockScene& scene, const TexelMap& texels, const AoBak
   t.originScale = scene.scale();
   t.isBackface = [&scene](const Hit& h, const glm::vec3& dir) { return scene.isBackface(h.prim, dir); };
   return bakeAo(t, texels, opt, progress);
-}
-
-namespace {
-
-// aoRayDirection for consecutive samples: integer hashing, square roots and the polynomial sin/cos,
-// which the compiler vectorizes where the target has 32-bit vector multiplies (SSE4.1 and up).
-inline void directionsLoop(const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed, float* __restrict x,
-                           float* __restrict y, float* __restrict z) {
-  for (uint32_t k = 0; k < n; ++k) {
-    const glm::vec3 d = aoRayDirection(f, i0 + k, seed);
-    x[k] = d.x, y[k] = d.y, z[k] = d.z;
-  }
-}
-
-// 8 lanes. The avx2 target does not enable FMA, and the library is built without contraction
-// (bake/trace/CMakeLists.txt), so both versions give aoRayDirection's bits
-// (Sampler.DirectionBatchesMatchOneAtATime). flatten: the whole loop body inlined, so it vectorizes.
-[[gnu::target("avx2"), gnu::flatten]] void directionsAvx2(const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed,
-                                                         float* x, float* y, float* z) {
-  directionsLoop(f, i0, n, seed, x, y, z);
-}
-
-[[gnu::flatten]] void directionsBaseline(const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed, float* x,
-                                         float* y, float* z) {
-  directionsLoop(f, i0, n, seed, x, y, z);
-}
-
-}  // namespace
-
-void aoRayDirections(const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y, float* z) {
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  (avx2 ? directionsAvx2 : directionsBaseline)(f, i0, n, seed, x, y, z);
 }
 
 std::string aoEstimatorName(const AoBakeOptions& opt) {

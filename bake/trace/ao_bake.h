@@ -95,10 +95,6 @@ inline glm::vec3 aoRayDirection(const AoRayFrame& f, uint32_t i, uint32_t seed) 
   return glm::normalize(d);
 }
 
-// The directions of samples [i0, i0 + n) of one sample point, aoRayDirection's bits, several at a time
-// (vectorized, AVX2 where the CPU has it): n floats each to x, y and z.
-void aoRayDirections(const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y, float* z);
-
 inline glm::vec3 aoRayDirection(const TexelSample& s, uint32_t i, uint32_t seed) {
   return aoRayDirection(aoRayFrame(s), i, seed);
 }

@@ -3,6 +3,8 @@
 // thread count.
 #include "bake/trace/grid_bake.h"
 
+#include "bake/trace/direction_batch.h"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -42,8 +44,8 @@ PointTrace tracePoint(const BlockScene& scene, RTCIntersectContext& ctx, RayPack
   for (uint32_t k = 0; k < total;) {
     const bool probe = k < nProbes;
     const uint32_t m = std::min({16u, total - k, probe ? nProbes - k : 16u});
-    packet.clear();
-    for (uint32_t q = 0; q < m; ++q) packet.add(p, gridRayDirection(k + q, seed), tfar);
+    gridRayDirections(k, m, seed, packet.rh.ray.dir_x, packet.rh.ray.dir_y, packet.rh.ray.dir_z);
+    packet.fill(p, m, tfar);
     if (probe) {
       packet.intersect(scene.handle(), ctx);
       for (uint32_t q = 0; q < m; ++q) {

@@ -115,17 +115,14 @@ struct RayPacket16 {
   alignas(64) int valid[16];
   unsigned count = 0;
 
-  void clear() { count = 0; }
-  void add(const glm::vec3& org, const glm::vec3& dir, float tfar) {
-    const unsigned q = count++;
-    rh.ray.org_x[q] = org.x, rh.ray.org_y[q] = org.y, rh.ray.org_z[q] = org.z;
-    rh.ray.dir_x[q] = dir.x, rh.ray.dir_y[q] = dir.y, rh.ray.dir_z[q] = dir.z;
-    rh.ray.tnear[q] = 0.0f;
-    rh.ray.tfar[q] = tfar;
-    rh.ray.time[q] = 0.0f;
-    rh.ray.mask[q] = 0xFFFFFFFFu;
-    rh.ray.id[q] = q;
-    rh.ray.flags[q] = 0;
+  // Lanes [0, m) from org, with the directions already written to rh.ray.dir_x/y/z.
+  void fill(const glm::vec3& org, unsigned m, float tfar) {
+    count = m;
+    for (unsigned q = 0; q < m; ++q) {
+      rh.ray.org_x[q] = org.x, rh.ray.org_y[q] = org.y, rh.ray.org_z[q] = org.z;
+      rh.ray.tnear[q] = 0.0f, rh.ray.tfar[q] = tfar, rh.ray.time[q] = 0.0f;
+      rh.ray.mask[q] = 0xFFFFFFFFu, rh.ray.id[q] = q, rh.ray.flags[q] = 0;
+    }
   }
   void setValid() {
     for (unsigned q = 0; q < 16; ++q) valid[q] = q < count ? -1 : 0;

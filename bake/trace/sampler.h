@@ -89,7 +89,7 @@ inline void orthonormalBasis(const glm::vec3& n, glm::vec3& t, glm::vec3& b) {
 
 // sin and cos of 2 pi v for v in [0, 1): v's octant, then Taylor polynomials on [0, pi/4] (truncation
 // below 2e-11, a few float roundings), the octant's swap and signs as selects. Plain float multiplies
-// and adds in a fixed order, so a scalar call and a vectorized loop (aoRayDirections) give the same bits.
+// and adds in a fixed order, so a scalar call and a vectorized loop (direction_batch.h) give the same bits.
 inline void sinCos2Pi(float v, float& s, float& c) {
   const float v8 = v * 8.0f;
   const int o = int(v8);          // 0..7: v8 <= 8 - 2^-21

@@ -1,0 +1,51 @@
+// See direction_batch.h. Integer hashing, square roots and the polynomial sin/cos (sampler.h) vectorize
+// where the target has 32-bit vector multiplies (SSE4.1 and up). The avx2 target does not enable FMA,
+// and this library is built without contraction, errno or traps (bake/trace/CMakeLists.txt), so both
+// versions give the scalar functions' bits.
+#include "bake/trace/direction_batch.h"
+
+#include "bake/trace/grid_bake.h"
+
+namespace aobake {
+
+namespace {
+
+template <class Direction>
+inline void directionLoop(const Direction& dir, uint32_t n, float* __restrict x, float* __restrict y,
+                          float* __restrict z) {
+  for (uint32_t k = 0; k < n; ++k) {
+    const glm::vec3 d = dir(k);
+    x[k] = d.x, y[k] = d.y, z[k] = d.z;
+  }
+}
+
+// flatten: the whole loop body inlined, so it vectorizes.
+template <class Direction>
+[[gnu::target("avx2"), gnu::flatten]] void directionsAvx2(const Direction& dir, uint32_t n, float* x, float* y, float* z) {
+  directionLoop(dir, n, x, y, z);
+}
+
+template <class Direction>
+[[gnu::flatten]] void directionsBaseline(const Direction& dir, uint32_t n, float* x, float* y, float* z) {
+  directionLoop(dir, n, x, y, z);
+}
+
+const bool kAvx2 = __builtin_cpu_supports("avx2");
+
+template <class Direction>
+void directions(const Direction& dir, uint32_t n, float* x, float* y, float* z) {
+  if (kAvx2) directionsAvx2(dir, n, x, y, z);
+  else directionsBaseline(dir, n, x, y, z);
+}
+
+}  // namespace
+
+void aoRayDirections(const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y, float* z) {
+  directions([&f, i0, seed](uint32_t k) { return aoRayDirection(f, i0 + k, seed); }, n, x, y, z);
+}
+
+void gridRayDirections(uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y, float* z) {
+  directions([i0, seed](uint32_t k) { return gridRayDirection(i0 + k, seed); }, n, x, y, z);
+}
+
+}  // namespace aobake

@@ -1,0 +1,18 @@
+// The bakes' ray directions several at a time: a sample point's consecutive samples, computed by a loop
+// the compiler vectorizes (8 lanes where the CPU has AVX2, chosen once), with the same bits as the
+// one-at-a-time functions they loop over (tests/test_sampler.cpp).
+#pragma once
+
+#include <cstdint>
+
+#include "bake/trace/ao_bake.h"
+
+namespace aobake {
+
+// aoRayDirection(f, i0 + k, seed) for k < n: n floats each to x, y and z.
+void aoRayDirections(const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y, float* z);
+
+// gridRayDirection(i0 + k, seed) for k < n.
+void gridRayDirections(uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y, float* z);
+
+}  // namespace aobake
