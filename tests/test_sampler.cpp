@@ -29,7 +29,7 @@ uint32_t sobol1ByDirectionNumbers(uint32_t i) {
 // Burley's listing: shuffle the index, then scramble each dimension, every scramble between reversals.
 glm::vec2 sobol2DByDefinition(uint32_t i, uint32_t seed) {
   const uint32_t idx = nestedUniformScramble(i, hashCombine(seed, 0x2545F491u));
-  const uint32_t x = nestedUniformScramble(sobol0(idx), hashCombine(seed, 0x6A09E667u));
+  const uint32_t x = nestedUniformScramble(reverseBits(idx), hashCombine(seed, 0x6A09E667u));
   const uint32_t y = nestedUniformScramble(sobol1ByDirectionNumbers(idx), hashCombine(seed, 0xBB67AE85u));
   return glm::vec2(float(x >> 8) * 0x1p-24f, float(y >> 8) * 0x1p-24f);
 }
@@ -37,14 +37,14 @@ glm::vec2 sobol2DByDefinition(uint32_t i, uint32_t seed) {
 }  // namespace
 
 TEST(Sampler, SecondDimensionMatchesItsDirectionNumbers) {
-  for (uint32_t i = 0; i < 70000; ++i) ASSERT_EQ(sobol1(i), sobol1ByDirectionNumbers(i)) << i;
+  for (uint32_t i = 0; i < 70000; ++i) ASSERT_EQ(reverseBits(supersetParity(i)), sobol1ByDirectionNumbers(i)) << i;
   uint64_t z = 1;
   for (int k = 0; k < 200000; ++k) {
     z = mix64(z);
     const uint32_t i = uint32_t(z);
-    ASSERT_EQ(sobol1(i), sobol1ByDirectionNumbers(i)) << i;
+    ASSERT_EQ(reverseBits(supersetParity(i)), sobol1ByDirectionNumbers(i)) << i;
   }
-  EXPECT_EQ(sobol1(0xFFFFFFFFu), sobol1ByDirectionNumbers(0xFFFFFFFFu));
+  EXPECT_EQ(reverseBits(supersetParity(0xFFFFFFFFu)), sobol1ByDirectionNumbers(0xFFFFFFFFu));
 }
 
 TEST(Sampler, ScrambledPointsMatchTheirDefinition) {

@@ -30,7 +30,11 @@ template <class Direction>
   directionLoop(dir, n, x, y, z);
 }
 
-const bool kAvx2 = __builtin_cpu_supports("avx2");
+// A namespace-scope initializer may run before libgcc's own CPU detection: run it first.
+const bool kAvx2 = [] {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") != 0;
+}();
 
 template <class Direction>
 void directions(const Direction& dir, uint32_t n, float* x, float* y, float* z) {

@@ -123,7 +123,8 @@ glm::dvec3 rayFrameOrigin(const Box3& b) {
   if (b.empty()) return o;
   for (int k = 0; k < 3; ++k) {
     const double lo = b.lo[k], hi = b.hi[k];
-    if (std::min(std::fabs(lo), std::fabs(hi)) > hi - lo && lo * hi > 0) o[k] = double(float(0.5 * (lo + hi)));
+    // Farther from 0 than the extent: lo and hi share a sign, and v - o is exact for v in [lo, hi].
+    if (std::min(std::fabs(lo), std::fabs(hi)) > hi - lo) o[k] = double(float(0.5 * (lo + hi)));
   }
   return o;
 }

@@ -53,12 +53,12 @@ inline uint32_t nestedUniformScramble(uint32_t x, uint32_t seed) {
   return reverseBits(laineKarras(reverseBits(x), seed));
 }
 
-// The first two Sobol dimensions: van der Corput, and the (x+1) polynomial dimension. The latter's
-// generator matrix is Pascal's triangle mod 2 (direction numbers v_k = v_(k-1) ^ (v_(k-1) >> 1)), so by
-// Lucas's theorem bit j from the top of the point is the parity of the index's bits k whose position is
-// a superset of j's (k & j == j): a superset sum over the five bits of a bit position, five shift-and-xor
-// steps instead of a loop over the index's bits (tests/test_sampler.cpp checks it against that loop).
-inline uint32_t sobol0(uint32_t i) { return reverseBits(i); }
+// The first two Sobol dimensions are van der Corput (reverseBits(i)) and the (x+1) polynomial dimension,
+// reverseBits(supersetParity(i)). The latter's generator matrix is Pascal's triangle mod 2 (direction
+// numbers v_k = v_(k-1) ^ (v_(k-1) >> 1)), so by Lucas's theorem bit j from the top of the point is the
+// parity of the index's bits k whose position is a superset of j's (k & j == j): a superset sum over the
+// five bits of a bit position, five shift-and-xor steps instead of a loop over the index's bits
+// (tests/test_sampler.cpp checks it against that loop).
 inline uint32_t supersetParity(uint32_t i) {
   i ^= (i >> 1) & 0x55555555u;
   i ^= (i >> 2) & 0x33333333u;
@@ -66,14 +66,13 @@ inline uint32_t supersetParity(uint32_t i) {
   i ^= (i >> 8) & 0x00FF00FFu;
   return i ^ (i >> 16);
 }
-inline uint32_t sobol1(uint32_t i) { return reverseBits(supersetParity(i)); }
 
 // Sample i in [0,1)^2 of the sequence with this seed: the index shuffled by a nested uniform scramble,
 // each dimension's point scrambled likewise (with the bit reversals that cancel left out).
 inline glm::vec2 sobol2D(uint32_t i, uint32_t seed) {
   const uint32_t idx = nestedUniformScramble(i, hashCombine(seed, 0x2545F491u));
-  uint32_t x = reverseBits(laineKarras(idx, hashCombine(seed, 0x6A09E667u)));  // scramble(sobol0(idx))
-  uint32_t y = reverseBits(laineKarras(supersetParity(idx), hashCombine(seed, 0xBB67AE85u)));  // scramble(sobol1(idx))
+  uint32_t x = reverseBits(laineKarras(idx, hashCombine(seed, 0x6A09E667u)));  // scramble(van der Corput(idx))
+  uint32_t y = reverseBits(laineKarras(supersetParity(idx), hashCombine(seed, 0xBB67AE85u)));  // scramble(second dimension(idx))
   // 24 bits so the float is exact and strictly below 1.
   return glm::vec2(float(int32_t(x >> 8)) * 0x1p-24f, float(int32_t(y >> 8)) * 0x1p-24f);
 }
