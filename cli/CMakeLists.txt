@@ -1,5 +1,23 @@
 add_executable(aobake main.cpp terminal.cpp cmd_bake.cpp cmd_inspect.cpp cmd_tclip.cpp cmd_assemble.cpp cmd_reference.cpp cmd_compare.cpp cmd_unwrap.cpp cmd_preview.cpp)
 include(GNUInstallDirs)
+
+# The command line allocates with jemalloc on transparent huge pages (its configuration is compiled in,
+# cli/main.cpp): a process that builds its data once and then traces spends much of its fixed cost
+# faulting in fresh 4 KiB pages (README, "Speed"). Linked first, so that its malloc replaces the C
+# library's for every library the process loads. Not with the sanitizers, which bring their own.
+option(AOBAKE_JEMALLOC "The command line allocates with jemalloc (Debian's libjemalloc-dev)" ON)
+set(AOBAKE_WITH_JEMALLOC OFF PARENT_SCOPE)
+if(AOBAKE_JEMALLOC AND NOT AOBAKE_SANITIZE AND NOT AOBAKE_FUZZ)
+  pkg_check_modules(JEMALLOC IMPORTED_TARGET jemalloc>=5)
+  if(JEMALLOC_FOUND)
+    target_link_libraries(aobake PRIVATE PkgConfig::JEMALLOC)
+    target_compile_definitions(aobake PRIVATE AOBAKE_WITH_JEMALLOC)
+    set(AOBAKE_WITH_JEMALLOC ON PARENT_SCOPE)
+  else()
+    message(STATUS "jemalloc not found (libjemalloc-dev): the command line uses the C library's allocator")
+  endif()
+endif()
+
 target_link_libraries(aobake PRIVATE aobake_pipeline CLI11::CLI11)
 install(TARGETS aobake EXPORT aobakeToolTargets RUNTIME DESTINATION bin)
 # aobake::aobake in the CMake package (for aobake_bake_blocks and aobake_assemble_level).

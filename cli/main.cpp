@@ -1,8 +1,22 @@
 // aobake: the command line. Thin: parse options (CLI11), call the library, print, map errors to exit
 // codes. Everything is caught once here.
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
+#include <string>
+
+#ifdef AOBAKE_WITH_JEMALLOC
+#include <jemalloc/jemalloc.h>
+
+// jemalloc reads this when it starts, before main (its MALLOC_CONF environment variable, read after,
+// overrides it): transparent huge pages for its memory and its own metadata (cli/CMakeLists.txt;
+// docs/evaluation.md measures the page faults and seconds it saves).
+extern "C" {
+const char* malloc_conf = "thp:always,metadata_thp:always";
+}
+#endif
 
 #include <tbb/global_control.h>
 
@@ -31,6 +45,31 @@ const char* kExitCodes =
     "  3    bad input (a file or parameter that cannot be used; the message names file and element)\n"
     "  4    output failure (an output could not be written)\n"
     "  130  interrupted (SIGINT/SIGTERM): finished outputs kept, no temporary files left\n";
+
+// For --version: which allocator the process runs on. jemalloc replaces malloc only when its library
+// comes before the C library's in the link, so this checks that a malloc went through it.
+std::string allocatorDescription() {
+#ifdef AOBAKE_WITH_JEMALLOC
+  const char* version = "?";
+  size_t len = sizeof(version);
+  mallctl("version", &version, &len, nullptr, 0);
+  std::string s = "jemalloc " + std::string(version).substr(0, std::string(version).find('-'));
+  uint64_t before = 0, after = 0;
+  len = sizeof(before);
+  mallctl("thread.allocated", &before, &len, nullptr, 0);
+  void* volatile p = std::malloc(1 << 20);  // volatile: a malloc and free in sight may be left out
+  len = sizeof(after);
+  mallctl("thread.allocated", &after, &len, nullptr, 0);
+  std::free(p);
+  if (after - before < (1 << 20)) return s + " linked, but malloc is the C library's";
+  const char* thp = "?";
+  len = sizeof(thp);
+  mallctl("opt.thp", &thp, &len, nullptr, 0);
+  return s + ", transparent huge pages: " + thp;
+#else
+  return "the C library's malloc";
+#endif
+}
 
 }  // namespace
 
@@ -79,7 +118,7 @@ int main(int argc, char** argv) {
                "Bakes AO maps and AO grids for glTF building blocks and composites them into levels."};
   app.footer(std::string("\nRun 'aobake help COMMAND' or 'aobake COMMAND --help' for a command's options.\n") + kExitCodes);
   app.require_subcommand(1);
-  app.set_version_flag("--version", AOBAKE_VERSION);
+  app.set_version_flag("--version", [] { return std::string("aobake " AOBAKE_VERSION "\nallocator: ") + allocatorDescription(); });
 
   std::vector<std::pair<CLI::App*, cli::Runner>> commands;
   auto add = [&](cli::Runner (*fn)(CLI::App&)) {

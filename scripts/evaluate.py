@@ -20,6 +20,7 @@ import math
 import os
 import platform
 import re
+import resource
 import shutil
 import subprocess
 import sys
@@ -93,6 +94,40 @@ def time_to(rows, target):
     return None
 
 
+def pages_table(glb, common, md):
+    """The command line's allocator on transparent huge pages against 4 KiB pages (README, "Which library does
+    what"): the same binary, with MALLOC_CONF=thp:never for the second, alternating, median of 3."""
+    cases = [("heightfield, 256 samples", [glb, *common, "--samples", "256"]),
+             ("kit stairs.glb (defaults: 512 x 512, 256 samples, grid)", [os.path.join(ROOT, "samples", "kit", "stairs.glb")])]
+    runs = {}
+    for _ in range(3):
+        for label, args in cases:
+            for pages, env in (("2 MiB", {}), ("4 KiB", {"MALLOC_CONF": "thp:never"})):
+                d = os.path.join(os.path.dirname(glb), "pages")
+                before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_minflt
+                t0 = time.monotonic()
+                subprocess.run([AOBAKE, "bake", *args, "-o", d, "-q", "--force"], check=True, capture_output=True,
+                               env={**os.environ, **env})
+                wall = time.monotonic() - t0
+                faults = resource.getrusage(resource.RUSAGE_CHILDREN).ru_minflt - before
+                name = os.path.splitext(os.path.basename(args[0]))[0]
+                with open(os.path.join(d, name + ".bake.json")) as f:
+                    ph = json.load(f)["phases"]
+                fixed = sum(v for k, v in ph.items() if k in ("load", "raster", "bvh", "write"))
+                runs.setdefault((label, pages), []).append((wall, faults, fixed))
+    md.append("The command line's allocator (jemalloc on transparent huge pages) against the same binary on 4 KiB "
+              "pages (`MALLOC_CONF=thp:never`), median of 3 alternating runs. *Fixed seconds* is load + raster + BVH + "
+              "write from the report's phases.\n")
+    md.append("| bake | pages | seconds | page faults | fixed seconds |")
+    md.append("|---|---|---|---|---|")
+    for label, _ in cases:
+        for pages in ("2 MiB", "4 KiB"):
+            rs = runs[(label, pages)]
+            med = lambda i: sorted(r[i] for r in rs)[len(rs) // 2]
+            md.append(f"| {label} | {pages} | {med(0):.2f} | {med(1):,} | {med(2):.3f} |")
+    md.append("")
+
+
 def heightfield_section(a, out, docs, md):
     """Error against whole-process seconds on a >= 100k-triangle block, optionally beside another build."""
     print("1b. error against run time on the heightfield", flush=True)
@@ -152,6 +187,7 @@ def heightfield_section(a, out, docs, md):
         ph = ours[len(fixed) - 1]["phases"]
         md.append(f"Seconds per phase of the {fixed[-1]}-sample bake (`phases` in the report): "
                   + ", ".join(f"{k} {v:.3f}" for k, v in sorted(ph.items(), key=lambda kv: -kv[1])) + ".\n")
+    pages_table(glb, common, md)
     lines = []
     for tag, rows in (("this", ours), ("before", base or [])):
         for kind, label in (("--samples", "fixed samples"), ("--target-error", "--target-error")):

@@ -10,7 +10,8 @@ function(aobake_test name)
   target_compile_definitions(${name} PRIVATE
     AOBAKE_SHARED_DIR="${AOBAKE_SHARED_DIR}"
     AOBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    AOBAKE_BINARY="$<TARGET_FILE:aobake>")
+    AOBAKE_BINARY="$<TARGET_FILE:aobake>"
+    $<$<BOOL:${AOBAKE_WITH_JEMALLOC}>:AOBAKE_WITH_JEMALLOC>)
   add_dependencies(${name} aobake)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()

@@ -24,13 +24,14 @@ inline std::string readAll(const std::filesystem::path& p) {
   return s.str();
 }
 
-// args: the command line after "aobake", already shell-quoted where needed.
-inline RunResult runAobake(const std::string& args) {
+// args: the command line after "aobake", already shell-quoted where needed; env: NAME=VALUE assignments
+// for its environment, likewise.
+inline RunResult runAobake(const std::string& args, const std::string& env = "") {
   static int counter = 0;
   auto dir = std::filesystem::temp_directory_path();
   std::string tag = std::to_string(::getpid()) + "-" + std::to_string(counter++);
   auto out = dir / ("aobake-run-" + tag + ".out"), err = dir / ("aobake-run-" + tag + ".err");
-  std::string cmd = std::string("'") + AOBAKE_BINARY + "' " + args + " >'" + out.string() + "' 2>'" + err.string() + "'";
+  std::string cmd = env + (env.empty() ? "'" : " '") + AOBAKE_BINARY + "' " + args + " >'" + out.string() + "' 2>'" + err.string() + "'";
   int status = std::system(cmd.c_str());
   RunResult r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);

@@ -66,6 +66,23 @@ TEST(CliTclip, NumericMethodPrintsErrorFallingWithPoints) {
                   std::get<float>(img.attribute("aobake:bilinearMaxError")->value));
 }
 
+// --version names the allocator; a build with jemalloc (cli/CMakeLists.txt) must run on it, with its
+// compiled-in transparent huge pages, and the environment's MALLOC_CONF must still win over them.
+TEST(CliVersion, NamesTheAllocatorTheProcessRunsOn) {
+  RunResult r = runAobake("--version");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("aobake " AOBAKE_VERSION "\n", 0), 0u) << r.out;
+#ifdef AOBAKE_WITH_JEMALLOC
+  EXPECT_NE(r.out.find("allocator: jemalloc 5."), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("linked, but"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("transparent huge pages: always"), std::string::npos) << r.out;
+  RunResult n = runAobake("--version", "MALLOC_CONF=thp:never");
+  EXPECT_NE(n.out.find("transparent huge pages: never"), std::string::npos) << n.out;
+#else
+  EXPECT_NE(r.out.find("allocator: the C library's malloc"), std::string::npos) << r.out;
+#endif
+}
+
 TEST(CliInspect, ShowsGridsMapsAndReports) {
   fs::path d = scratchDir("cli-inspect");
   BlockMesh m;
