@@ -81,7 +81,12 @@ class Reader {
   [[noreturn]] void fail(const std::string& msg) const { throw InputError(msg); }
 
   // Reads accessor `index` as `comps` doubles per element (normalized integers mapped per the spec).
-  std::vector<double> readAccessor(int index, int wantComps, const std::string& ctx) const;
+  std::vector<double> readAccessor(int index, int wantComps, const std::string& ctx) const {
+    return readAccessorAs<double>(index, wantComps, ctx);
+  }
+  // The same into T; for indices (T = uint32_t, unnormalized unsigned integers, which convert exactly).
+  template <class T>
+  std::vector<T> readAccessorAs(int index, int wantComps, const std::string& ctx) const;
   std::vector<uint32_t> readIndices(int index, size_t vertexCount, const std::string& ctx) const;
   void visitNode(int node, const glm::dmat4& parent, int depth);
   void addMeshInstance(int node, int mesh, const glm::dmat4& world);
@@ -151,7 +156,8 @@ double readComponent(const unsigned char* p, int type, bool normalized) {
   return 0.0;
 }
 
-std::vector<double> Reader::readAccessor(int index, int wantComps, const std::string& ctx) const {
+template <class T>
+std::vector<T> Reader::readAccessorAs(int index, int wantComps, const std::string& ctx) const {
   if (index < 0 || index >= int(model_.accessors.size()))
     fail(ctx + ": accessor " + std::to_string(index) + " does not exist");
   const auto& acc = model_.accessors[index];
@@ -221,11 +227,11 @@ std::vector<double> Reader::readAccessor(int index, int wantComps, const std::st
                   "sparse values ");
   }
 
-  std::vector<double> out(acc.count * comps, 0.0);
+  std::vector<T> out(acc.count * comps, T(0));
   if (base)
     for (size_t i = 0; i < acc.count; ++i)
       for (int c = 0; c < comps; ++c)
-        out[i * comps + c] = readComponent(base + i * stride + size_t(c) * csize, acc.componentType, acc.normalized);
+        out[i * comps + c] = T(readComponent(base + i * stride + size_t(c) * csize, acc.componentType, acc.normalized));
   if (sp.isSparse) {
     for (int k = 0; k < sp.count; ++k) {
       double di = readComponent(ib + size_t(k) * isize, sp.indices.componentType, false);
@@ -234,7 +240,7 @@ std::vector<double> Reader::readAccessor(int index, int wantComps, const std::st
              std::to_string(acc.count) + ")");
       size_t i = size_t(di);
       for (int c = 0; c < comps; ++c)
-        out[i * comps + c] = readComponent(vb + size_t(k) * elemSize + size_t(c) * csize, acc.componentType, acc.normalized);
+        out[i * comps + c] = T(readComponent(vb + size_t(k) * elemSize + size_t(c) * csize, acc.componentType, acc.normalized));
     }
   }
   return out;
@@ -249,14 +255,12 @@ std::vector<uint32_t> Reader::readIndices(int index, size_t vertexCount, const s
       acc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
     fail(ctx + ": indices accessor " + std::to_string(index) + " has componentType " +
          std::to_string(acc.componentType) + ", expected an unsigned integer type");
-  std::vector<double> raw = readAccessor(index, 1, ctx + ": indices");
-  std::vector<uint32_t> idx(raw.size());
-  for (size_t i = 0; i < raw.size(); ++i) {
-    if (raw[i] >= double(vertexCount))
-      fail(ctx + ": index " + std::to_string(uint64_t(raw[i])) + " at position " + std::to_string(i) +
-           " is out of range (" + std::to_string(vertexCount) + " vertices)");
-    idx[i] = uint32_t(raw[i]);
-  }
+  // Unsigned integers of at most 32 bits, not normalized (glTF forbids that for indices): exact in uint32_t.
+  std::vector<uint32_t> idx = readAccessorAs<uint32_t>(index, 1, ctx + ": indices");
+  for (size_t i = 0; i < idx.size(); ++i)
+    if (idx[i] >= vertexCount)
+      fail(ctx + ": index " + std::to_string(idx[i]) + " at position " + std::to_string(i) + " is out of range (" +
+           std::to_string(vertexCount) + " vertices)");
   return idx;
 }
 
@@ -667,7 +671,14 @@ void Reader::addPrimitive(int node, int mesh, int prim, const glm::dmat4& nodeWo
   if (mode == TINYGLTF_MODE_TRIANGLES && idx.size() % 3)
     out_.warnings.push_back(ctx + ": " + std::to_string(idx.size()) +
                             " indices is not a multiple of 3; the last ones are ignored");
-  std::vector<uint32_t> tris = expandTriangles(mode, idx);
+  std::vector<uint32_t> tris;
+  if (mode == TINYGLTF_MODE_TRIANGLES) {  // a list already: moved, not copied
+    idx.resize(idx.size() / 3 * 3);
+    tris = std::move(idx);
+  } else {
+    tris = expandTriangles(mode, idx);
+  }
+  std::vector<uint32_t>().swap(idx);
   trianglesSeen_ += tris.size() / 3;
   if (trianglesSeen_ > opt_.maxTriangles)
     fail(ctx + ": the block would have more than " + std::to_string(opt_.maxTriangles) + " triangles");
@@ -681,14 +692,16 @@ void Reader::addPrimitive(int node, int mesh, int prim, const glm::dmat4& nodeWo
         std::fabs(wp[i].x) > 3e38 || std::fabs(wp[i].y) > 3e38 || std::fabs(wp[i].z) > 3e38)
       fail(ctx + ": POSITION of vertex " + std::to_string(i) + " is not finite after the node transform");
   }
+  std::vector<double>().swap(pos);  // the decoded arrays go as soon as they are used: a large block's peak
   // A negative determinant mirrors the primitive; glTF then defines front faces as clockwise, so the
   // winding is flipped to keep block space counter-clockwise.
   if (det < 0 || skinDet < 0)
     for (size_t f = 0; f * 3 + 2 < tris.size(); ++f) std::swap(tris[3 * f + 1], tris[3 * f + 2]);
 
   std::vector<glm::dvec3> wn(nv);
-  bool needComputed = nrm.empty();
-  if (!nrm.empty()) {
+  const bool hasNormals = !nrm.empty();
+  bool needComputed = !hasNormals;
+  if (hasNormals) {
     size_t bad = 0;
     for (size_t i = 0; i < nv; ++i) {
       glm::dvec3 n = nmat * glm::dvec3(nrm[3 * i], nrm[3 * i + 1], nrm[3 * i + 2]);
@@ -696,6 +709,7 @@ void Reader::addPrimitive(int node, int mesh, int prim, const glm::dmat4& nodeWo
       if (!(len > 1e-30) || !std::isfinite(len)) { ++bad; wn[i] = glm::dvec3(0); }
       else wn[i] = n / len;
     }
+    std::vector<double>().swap(nrm);
     if (bad) {
       out_.warnings.push_back(ctx + ": " + std::to_string(bad) + " NORMAL values are zero or not finite; "
                               "computed from the geometry there");
@@ -706,11 +720,11 @@ void Reader::addPrimitive(int node, int mesh, int prim, const glm::dmat4& nodeWo
     size_t nonManifold = 0;
     std::vector<glm::dvec3> cn = computeNormals(wp, tris, nonManifold);
     for (size_t i = 0; i < nv; ++i) {
-      if (!nrm.empty() && wn[i] != glm::dvec3(0)) continue;
+      if (hasNormals && wn[i] != glm::dvec3(0)) continue;
       double len = glm::length(cn[i]);
       wn[i] = len > 0 ? cn[i] / len : glm::dvec3(0);
     }
-    if (nrm.empty()) ++out_.computedNormals;
+    if (!hasNormals) ++out_.computedNormals;
     if (nonManifold)
       out_.warnings.push_back(ctx + ": " + std::to_string(nonManifold) + " non-manifold faces (normals computed per face there)");
   }
@@ -728,6 +742,14 @@ void Reader::addPrimitive(int node, int mesh, int prim, const glm::dmat4& nodeWo
   src.doubleSided = p.material >= 0 && model_.materials[p.material].doubleSided;
   const uint32_t srcIndex = uint32_t(bm.sources.size());
   bm.sources.push_back(src);
+  // Room for this primitive: exact for the first, at least doubling after (many small primitives stay
+  // amortized), so that a large block is not copied as its arrays grow.
+  auto grow = [](auto& v, size_t extra) {
+    if (v.capacity() - v.size() < extra) v.reserve(std::max(v.size() + extra, 2 * v.capacity()));
+  };
+  grow(bm.positions, nv), grow(bm.normals, nv);
+  if (!uv.empty() || opt_.uvSet >= 0) grow(bm.uvs, nv);
+  grow(bm.triangles, tris.size() / 3), grow(bm.triSource, tris.size() / 3), grow(bm.triInPrimitive, tris.size() / 3);
   for (size_t i = 0; i < nv; ++i) {
     bm.positions.emplace_back(glm::vec3(wp[i]));
     glm::vec3 n(wn[i]);
