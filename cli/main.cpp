@@ -67,7 +67,7 @@ std::string allocatorDescription() {
   mallctl("opt.thp", &thp, &len, nullptr, 0);
   return s + ", transparent huge pages: " + thp;
 #else
-  return "the C library's malloc";
+  return "the default malloc (no allocator linked in)";
 #endif
 }
 

@@ -79,7 +79,7 @@ TEST(CliVersion, NamesTheAllocatorTheProcessRunsOn) {
   RunResult n = runAobake("--version", "MALLOC_CONF=thp:never");
   EXPECT_NE(n.out.find("transparent huge pages: never"), std::string::npos) << n.out;
 #else
-  EXPECT_NE(r.out.find("allocator: the C library's malloc"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("allocator: the default malloc (no allocator linked in)"), std::string::npos) << r.out;
 #endif
 }
 
