@@ -3,7 +3,7 @@ include(GNUInstallDirs)
 
 # The command line allocates with jemalloc on transparent huge pages (its configuration is compiled in,
 # cli/main.cpp): a process that builds its data once and then traces spends much of its fixed cost
-# faulting in fresh 4 KiB pages (README, "Speed"). Linked first, so that its malloc replaces the C
+# faulting in fresh 4 KiB pages (README, "Which library does what"). Linked first, so that its malloc replaces the C
 # library's for every library the process loads. Not with the sanitizers, which bring their own.
 option(AOBAKE_JEMALLOC "The command line allocates with jemalloc (Debian's libjemalloc-dev)" ON)
 set(AOBAKE_WITH_JEMALLOC OFF PARENT_SCOPE)

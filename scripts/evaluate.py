@@ -97,6 +97,11 @@ def time_to(rows, target):
 def pages_table(glb, common, md):
     """The command line's allocator on transparent huge pages against 4 KiB pages (README, "Which library does
     what"): the same binary, with MALLOC_CONF=thp:never for the second, alternating, median of 3."""
+    version = subprocess.run([AOBAKE, "--version"], check=True, capture_output=True, text=True).stdout
+    if "transparent huge pages: always" not in version:
+        md.append("(The allocator's page sizes are not compared: this `aobake` runs on "
+                  f"{version.splitlines()[-1].removeprefix('allocator: ')}.)\n")
+        return
     cases = [("heightfield, 256 samples", [glb, *common, "--samples", "256"]),
              ("kit stairs.glb (defaults: 512 x 512, 256 samples, grid)", [os.path.join(ROOT, "samples", "kit", "stairs.glb")])]
     runs = {}
