@@ -94,7 +94,7 @@ def time_to(rows, target):
     return None
 
 
-def pages_table(glb, common, md):
+def pages_table(glb, common, quick, md):
     """The command line's allocator on transparent huge pages against 4 KiB pages (README, "Which library does
     what"): the same binary, with MALLOC_CONF=thp:never for the second, alternating, median of 3."""
     version = subprocess.run([AOBAKE, "--version"], check=True, capture_output=True, text=True).stdout
@@ -102,7 +102,14 @@ def pages_table(glb, common, md):
         md.append("(The allocator's page sizes are not compared: this `aobake` runs on "
                   f"{version.splitlines()[-1].removeprefix('allocator: ')}.)\n")
         return
+    # A large block, where the fixed phases are most of a bake: the same heightfield with more triangles, 1 sample.
+    n = 500 if quick else 1000
+    large = os.path.join(os.path.dirname(glb), "heightfield_large.glb")
+    made = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "make_heightfield.py"), large, "--n", str(n)],
+                          check=True, capture_output=True, text=True).stdout
+    triangles = int(re.search(r"(\d+) triangles", made).group(1))
     cases = [("heightfield, 256 samples", [glb, *common, "--samples", "256"]),
+             (f"{triangles:,}-triangle heightfield, 1 sample", [large, *common, "--samples", "1"]),
              ("kit stairs.glb (defaults: 512 x 512, 256 samples, grid)", [os.path.join(ROOT, "samples", "kit", "stairs.glb")])]
     runs = {}
     for _ in range(3):
@@ -192,7 +199,7 @@ def heightfield_section(a, out, docs, md):
         ph = ours[len(fixed) - 1]["phases"]
         md.append(f"Seconds per phase of the {fixed[-1]}-sample bake (`phases` in the report): "
                   + ", ".join(f"{k} {v:.3f}" for k, v in sorted(ph.items(), key=lambda kv: -kv[1])) + ".\n")
-    pages_table(glb, common, md)
+    pages_table(glb, common, a.quick, md)
     lines = []
     for tag, rows in (("this", ours), ("before", base or [])):
         for kind, label in (("--samples", "fixed samples"), ("--target-error", "--target-error")):
