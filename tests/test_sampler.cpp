@@ -102,9 +102,18 @@ TEST(Sampler, SinCosOfEveryArgument) {
   EXPECT_LT(worstNorm, 3e-7);
 }
 
-// The bake's vectorized batches (AVX2 where the CPU has it) give aoRayDirection's bits, for frames whose
-// shading normal leans past the geometric one (reflected directions), runs that start anywhere and
-// lengths that leave a partial vector.
+// Every version of the batches that runs here: the CPU's choice, the baseline (the fallback for CPUs
+// without AVX2, which this machine would never pick) and AVX2 where the CPU has it.
+const std::vector<DirectionKernel> kKernels = [] {
+  std::vector<DirectionKernel> k;
+  for (DirectionKernel c : {DirectionKernel::Auto, DirectionKernel::Baseline, DirectionKernel::Avx2})
+    if (directionKernelRuns(c)) k.push_back(c);
+  return k;
+}();
+
+// The bake's vectorized batches, in every version that runs here, give aoRayDirection's bits, for
+// frames whose shading normal leans past the geometric one (reflected directions), runs that start
+// anywhere and lengths that leave a partial vector.
 TEST(Sampler, DirectionBatchesMatchOneAtATime) {
   const glm::vec3 normals[] = {{0, 0, 1}, {0, 0, -1}, {0, 1, 0}, {0.6f, -0.8f, 0}, {0.3f, 0.9f, -0.3f}};
   const glm::vec3 tilts[] = {{0, 0, 0}, {0.5f, 0, 0}, {0, -0.9f, 0.2f}};
@@ -117,20 +126,21 @@ TEST(Sampler, DirectionBatchesMatchOneAtATime) {
       const AoRayFrame f = aoRayFrame(s);
       for (uint32_t seed : {1u, 0xC0FFEEu})
         for (uint32_t i0 : {0u, 5u, 16u, 1000u})
-          for (uint32_t count : {1u, 7u, 8u, 9u, 300u}) {
-            std::vector<float> x(count), y(count), z(count);
-            aoRayDirections(f, i0, count, seed, x.data(), y.data(), z.data());
-            for (uint32_t k = 0; k < count; ++k) {
-              const glm::vec3 d = aoRayDirection(f, i0 + k, seed);
-              ASSERT_EQ(x[k], d.x) << k;
-              ASSERT_EQ(y[k], d.y) << k;
-              ASSERT_EQ(z[k], d.z) << k;
-              ASSERT_GT(glm::dot(d, s.ng), 0.0f);
-              const glm::vec3 l = cosineHemisphere(sobol2D(i0 + k, seed));
-              reflected += glm::dot(f.t * l.x + f.b * l.y + f.n * l.z, s.ng) <= 0.0f;
-              ++checked;
+          for (uint32_t count : {1u, 7u, 8u, 9u, 300u})
+            for (DirectionKernel kernel : kKernels) {
+              std::vector<float> x(count), y(count), z(count);
+              aoRayDirections(kernel, f, i0, count, seed, x.data(), y.data(), z.data());
+              for (uint32_t k = 0; k < count; ++k) {
+                const glm::vec3 d = aoRayDirection(f, i0 + k, seed);
+                ASSERT_EQ(x[k], d.x) << k << " kernel " << int(kernel);
+                ASSERT_EQ(y[k], d.y) << k << " kernel " << int(kernel);
+                ASSERT_EQ(z[k], d.z) << k << " kernel " << int(kernel);
+                ASSERT_GT(glm::dot(d, s.ng), 0.0f);
+                const glm::vec3 l = cosineHemisphere(sobol2D(i0 + k, seed));
+                reflected += glm::dot(f.t * l.x + f.b * l.y + f.n * l.z, s.ng) <= 0.0f;
+                ++checked;
+              }
             }
-          }
     }
   EXPECT_GT(reflected, 100u) << "of " << checked;
 }
@@ -139,15 +149,16 @@ TEST(Sampler, DirectionBatchesMatchOneAtATime) {
 TEST(Sampler, GridDirectionBatchesMatchOneAtATime) {
   for (uint32_t seed : {1u, 0xC0FFEEu, 0xFFFFFFFFu})
     for (uint32_t i0 : {0u, 3u, 16u, 4000u})
-      for (uint32_t count : {1u, 15u, 16u, 17u, 1024u}) {
-        std::vector<float> x(count), y(count), z(count);
-        gridRayDirections(i0, count, seed, x.data(), y.data(), z.data());
-        for (uint32_t k = 0; k < count; ++k) {
-          const glm::vec3 d = gridRayDirection(i0 + k, seed);
-          ASSERT_EQ(x[k], d.x) << k;
-          ASSERT_EQ(y[k], d.y) << k;
-          ASSERT_EQ(z[k], d.z) << k;
-          ASSERT_NEAR(glm::length(d), 1.0f, 1e-6f);
+      for (uint32_t count : {1u, 15u, 16u, 17u, 1024u})
+        for (DirectionKernel kernel : kKernels) {
+          std::vector<float> x(count), y(count), z(count);
+          gridRayDirections(kernel, i0, count, seed, x.data(), y.data(), z.data());
+          for (uint32_t k = 0; k < count; ++k) {
+            const glm::vec3 d = gridRayDirection(i0 + k, seed);
+            ASSERT_EQ(x[k], d.x) << k << " kernel " << int(kernel);
+            ASSERT_EQ(y[k], d.y) << k << " kernel " << int(kernel);
+            ASSERT_EQ(z[k], d.z) << k << " kernel " << int(kernel);
+            ASSERT_NEAR(glm::length(d), 1.0f, 1e-6f);
+          }
         }
-      }
 }

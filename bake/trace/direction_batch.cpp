@@ -37,19 +37,31 @@ const bool kAvx2 = [] {
 }();
 
 template <class Direction>
-void directions(const Direction& dir, uint32_t n, float* x, float* y, float* z) {
-  if (kAvx2) directionsAvx2(dir, n, x, y, z);
+void directions(DirectionKernel k, const Direction& dir, uint32_t n, float* x, float* y, float* z) {
+  if (k == DirectionKernel::Auto) k = kAvx2 ? DirectionKernel::Avx2 : DirectionKernel::Baseline;
+  if (k == DirectionKernel::Avx2) directionsAvx2(dir, n, x, y, z);
   else directionsBaseline(dir, n, x, y, z);
 }
 
 }  // namespace
 
+bool directionKernelRuns(DirectionKernel k) { return k != DirectionKernel::Avx2 || kAvx2; }
+
+void aoRayDirections(DirectionKernel k, const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y,
+                     float* z) {
+  directions(k, [&f, i0, seed](uint32_t j) { return aoRayDirection(f, i0 + j, seed); }, n, x, y, z);
+}
+
+void gridRayDirections(DirectionKernel k, uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y, float* z) {
+  directions(k, [i0, seed](uint32_t j) { return gridRayDirection(i0 + j, seed); }, n, x, y, z);
+}
+
 void aoRayDirections(const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y, float* z) {
-  directions([&f, i0, seed](uint32_t k) { return aoRayDirection(f, i0 + k, seed); }, n, x, y, z);
+  aoRayDirections(DirectionKernel::Auto, f, i0, n, seed, x, y, z);
 }
 
 void gridRayDirections(uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y, float* z) {
-  directions([i0, seed](uint32_t k) { return gridRayDirection(i0 + k, seed); }, n, x, y, z);
+  gridRayDirections(DirectionKernel::Auto, i0, n, seed, x, y, z);
 }
 
 }  // namespace aobake
