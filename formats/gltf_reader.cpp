@@ -671,14 +671,7 @@ void Reader::addPrimitive(int node, int mesh, int prim, const glm::dmat4& nodeWo
   if (mode == TINYGLTF_MODE_TRIANGLES && idx.size() % 3)
     out_.warnings.push_back(ctx + ": " + std::to_string(idx.size()) +
                             " indices is not a multiple of 3; the last ones are ignored");
-  std::vector<uint32_t> tris;
-  if (mode == TINYGLTF_MODE_TRIANGLES) {  // a list already: moved, not copied
-    idx.resize(idx.size() / 3 * 3);
-    tris = std::move(idx);
-  } else {
-    tris = expandTriangles(mode, idx);
-  }
-  std::vector<uint32_t>().swap(idx);
+  std::vector<uint32_t> tris = expandTriangles(mode, std::move(idx));
   trianglesSeen_ += tris.size() / 3;
   if (trianglesSeen_ > opt_.maxTriangles)
     fail(ctx + ": the block would have more than " + std::to_string(opt_.maxTriangles) + " triangles");
@@ -924,10 +917,11 @@ GltfLoadResult loadGltf(const fs::path& file, const GltfLoadOptions& options) {
   return out;
 }
 
-std::vector<uint32_t> expandTriangles(int mode, const std::vector<uint32_t>& idx) {
+std::vector<uint32_t> expandTriangles(int mode, std::vector<uint32_t> idx) {
   std::vector<uint32_t> tris;
   if (mode == TINYGLTF_MODE_TRIANGLES) {
-    tris.assign(idx.begin(), idx.begin() + long(idx.size() / 3 * 3));
+    idx.resize(idx.size() / 3 * 3);
+    tris = std::move(idx);
   } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
     for (size_t i = 0; i + 2 < idx.size(); ++i) {
       const size_t a = i, b = i + 1 + i % 2, c = i + 2 - i % 2;

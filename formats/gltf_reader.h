@@ -70,8 +70,9 @@ GltfLoadResult loadGltfFromMemory(const std::vector<uint8_t>& bytes, const std::
 // A triangle primitive's indices as triangles, three per triangle in file winding (glTF 2.0 section
 // 3.7.2.1): mode 4 (TRIANGLES; indices past the last multiple of 3 are ignored), 5 (TRIANGLE_STRIP, every
 // other triangle flipped to keep the winding) or 6 (TRIANGLE_FAN). Other modes give none. Shared by the
-// reader and the UV writer, so both see the same triangles in the same order.
-std::vector<uint32_t> expandTriangles(int mode, const std::vector<uint32_t>& indices);
+// reader and the UV writer, so both see the same triangles in the same order. A triangle list is moved
+// through, not copied.
+std::vector<uint32_t> expandTriangles(int mode, std::vector<uint32_t> indices);
 
 // Bytes of one component of an accessor's componentType (glTF 2.0 section 3.6.2.2: 5120..5126), 0 for
 // an unknown type. Shared by the reader and the UV writer.

@@ -172,7 +172,7 @@ struct GltfUvWriter::Impl {
       if (v >= nv) fail(ctx + ": index " + std::to_string(v) + " is out of range");
     const int mode = p.value("mode", 4);
     if (mode < 4 || mode > 6) fail(ctx + ": mode " + std::to_string(mode) + " has no triangles");
-    return expandTriangles(mode, idx);  // the reader's expansion: the same triangles in the same order
+    return expandTriangles(mode, std::move(idx));  // the reader's expansion: the same triangles in the same order
   }
 
   // Does a texture of the primitive's material read TEXCOORD_set?
