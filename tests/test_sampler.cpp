@@ -129,7 +129,7 @@ TEST(Sampler, DirectionBatchesMatchOneAtATime) {
           for (uint32_t count : {1u, 7u, 8u, 9u, 300u})
             for (DirectionKernel kernel : kKernels) {
               std::vector<float> x(count), y(count), z(count);
-              aoRayDirections(kernel, f, i0, count, seed, x.data(), y.data(), z.data());
+              aoRayDirections(f, i0, count, seed, x.data(), y.data(), z.data(), kernel);
               for (uint32_t k = 0; k < count; ++k) {
                 const glm::vec3 d = aoRayDirection(f, i0 + k, seed);
                 ASSERT_EQ(x[k], d.x) << k << " kernel " << int(kernel);
@@ -152,7 +152,7 @@ TEST(Sampler, GridDirectionBatchesMatchOneAtATime) {
       for (uint32_t count : {1u, 15u, 16u, 17u, 1024u})
         for (DirectionKernel kernel : kKernels) {
           std::vector<float> x(count), y(count), z(count);
-          gridRayDirections(kernel, i0, count, seed, x.data(), y.data(), z.data());
+          gridRayDirections(i0, count, seed, x.data(), y.data(), z.data(), kernel);
           for (uint32_t k = 0; k < count; ++k) {
             const glm::vec3 d = gridRayDirection(i0 + k, seed);
             ASSERT_EQ(x[k], d.x) << k << " kernel " << int(kernel);

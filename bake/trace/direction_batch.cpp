@@ -47,21 +47,13 @@ void directions(DirectionKernel k, const Direction& dir, uint32_t n, float* x, f
 
 bool directionKernelRuns(DirectionKernel k) { return k != DirectionKernel::Avx2 || kAvx2; }
 
-void aoRayDirections(DirectionKernel k, const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y,
-                     float* z) {
+void aoRayDirections(const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y, float* z,
+                     DirectionKernel k) {
   directions(k, [&f, i0, seed](uint32_t j) { return aoRayDirection(f, i0 + j, seed); }, n, x, y, z);
 }
 
-void gridRayDirections(DirectionKernel k, uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y, float* z) {
+void gridRayDirections(uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y, float* z, DirectionKernel k) {
   directions(k, [i0, seed](uint32_t j) { return gridRayDirection(i0 + j, seed); }, n, x, y, z);
-}
-
-void aoRayDirections(const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y, float* z) {
-  aoRayDirections(DirectionKernel::Auto, f, i0, n, seed, x, y, z);
-}
-
-void gridRayDirections(uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y, float* z) {
-  gridRayDirections(DirectionKernel::Auto, i0, n, seed, x, y, z);
 }
 
 }  // namespace aobake

@@ -9,18 +9,18 @@
 
 namespace aobake {
 
-// aoRayDirection(f, i0 + k, seed) for k < n: n floats each to x, y and z.
-void aoRayDirections(const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y, float* z);
-
-// gridRayDirection(i0 + k, seed) for k < n.
-void gridRayDirections(uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y, float* z);
-
-// The versions the two above choose between, for the tests: Auto is the CPU's choice; Baseline is the
-// build's target ISA (the fallback where the CPU has no AVX2); Avx2 only where directionKernelRuns says.
+// Which version computes a batch: Auto is the CPU's choice (what the bakes use); the tests also ask for
+// Baseline (the build's target ISA: the fallback where the CPU has no AVX2) and, where
+// directionKernelRuns says so, Avx2.
 enum class DirectionKernel { Auto, Baseline, Avx2 };
 bool directionKernelRuns(DirectionKernel k);
-void aoRayDirections(DirectionKernel k, const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y,
-                     float* z);
-void gridRayDirections(DirectionKernel k, uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y, float* z);
+
+// aoRayDirection(f, i0 + k, seed) for k < n: n floats each to x, y and z.
+void aoRayDirections(const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y, float* z,
+                     DirectionKernel k = DirectionKernel::Auto);
+
+// gridRayDirection(i0 + k, seed) for k < n.
+void gridRayDirections(uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y, float* z,
+                       DirectionKernel k = DirectionKernel::Auto);
 
 }  // namespace aobake
