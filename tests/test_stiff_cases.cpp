@@ -290,7 +290,10 @@ TEST(Stiff, BlockFarFromTheOriginBakesAsAtTheOrigin) {
     if (A[i] == 0.0f) continue;
     ++covered;
     open += nearAo.planes[0][i] > 0.0f;  // a ray that left the closed box
-    for (int k = 0; k < 3; ++k) ASSERT_NEAR((*farXyz[k])[i], (*nearXyz[k])[i] + 1000.0f, 1e-4f) << "texel " << i;
+    // The frame's origin is (1000, 1000, 1000) and the box in it is the near box, exactly: the far
+    // position is the near one moved back in double and rounded once.
+    for (int k = 0; k < 3; ++k)
+      ASSERT_EQ((*farXyz[k])[i], float(double((*nearXyz[k])[i]) + 1000.0)) << "texel " << i;
   }
   EXPECT_GT(covered, 5000u);
   // Without robust traversal an edge between two triangles can let a ray through (1e-7 of the rays):
