@@ -54,14 +54,16 @@ std::string allocatorDescription() {
   size_t len = sizeof(version);
   mallctl("version", &version, &len, nullptr, 0);
   std::string s = "jemalloc " + std::string(version).substr(0, std::string(version).find('-'));
+  // The thread's allocation counter (a jemalloc built without statistics has none).
   uint64_t before = 0, after = 0;
   len = sizeof(before);
-  mallctl("thread.allocated", &before, &len, nullptr, 0);
-  void* volatile p = std::malloc(1 << 20);  // volatile: a malloc and free in sight may be left out
-  len = sizeof(after);
-  mallctl("thread.allocated", &after, &len, nullptr, 0);
-  std::free(p);
-  if (after - before < (1 << 20)) return s + " linked, but malloc is the C library's";
+  if (mallctl("thread.allocated", &before, &len, nullptr, 0) == 0) {
+    void* volatile p = std::malloc(1 << 20);  // volatile: a malloc and free in sight may be left out
+    len = sizeof(after);
+    mallctl("thread.allocated", &after, &len, nullptr, 0);
+    std::free(p);
+    if (after - before < (1 << 20)) return s + " linked, but malloc is the C library's";
+  }
   const char* thp = "?";
   len = sizeof(thp);
   mallctl("opt.thp", &thp, &len, nullptr, 0);

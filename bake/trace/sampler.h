@@ -73,7 +73,8 @@ inline glm::vec2 sobol2D(uint32_t i, uint32_t seed) {
   const uint32_t idx = nestedUniformScramble(i, hashCombine(seed, 0x2545F491u));
   uint32_t x = reverseBits(laineKarras(idx, hashCombine(seed, 0x6A09E667u)));  // scramble(van der Corput(idx))
   uint32_t y = reverseBits(laineKarras(supersetParity(idx), hashCombine(seed, 0xBB67AE85u)));  // scramble(second dimension(idx))
-  // 24 bits so the float is exact and strictly below 1.
+  // 24 bits so the float is exact and strictly below 1; converted as int32 (the same value), which the
+  // vector units convert directly where unsigned would not (direction_batch.cpp).
   return glm::vec2(float(int32_t(x >> 8)) * 0x1p-24f, float(int32_t(y >> 8)) * 0x1p-24f);
 }
 
