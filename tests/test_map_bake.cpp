@@ -117,6 +117,8 @@ TEST(MapBake, FloorOfAClosedBoxIsFullyOccluded) {
   }
   EXPECT_GT(checked, 1000u);
   EXPECT_EQ(b.ao.insideTexels, 0u);  // inward faces: the rays hit front faces
+  // No back face among a texel's first 4 probe rays: its other rays are occlusion rays.
+  EXPECT_EQ(b.ao.probeRays, 4 * checked);
 }
 
 TEST(MapBake, PlaneInsideAClosedOutwardBoxIsFlaggedInside) {
@@ -127,9 +129,10 @@ TEST(MapBake, PlaneInsideAClosedOutwardBoxIsFlaggedInside) {
   Baked b = bake(m, 64, 64, INFINITY);
   // Every ray of the plane's texels hits a back face of the box: all of them are inside, and none of the
   // box's own texels (they look out into empty space).
-  size_t plane = 0, planeInside = 0, boxInside = 0;
+  size_t plane = 0, planeInside = 0, boxInside = 0, covered = 0;
   for (size_t i = 0; i < b.texels.texels(); ++i) {
     if (!b.texels.covered[i]) continue;
+    ++covered;
     const bool onPlane = std::fabs(b.texels.position[i].y) < 1e-4f && std::fabs(b.texels.position[i].x) < 0.6f;
     plane += onPlane;
     (onPlane ? planeInside : boxInside) += b.ao.inside[i];
@@ -139,6 +142,9 @@ TEST(MapBake, PlaneInsideAClosedOutwardBoxIsFlaggedInside) {
   EXPECT_EQ(planeInside, plane);
   EXPECT_EQ(boxInside, 0u);
   EXPECT_EQ(b.ao.insideTexels, plane);
+  // The plane's first 4 probe rays hit back faces, so all 16 of its probes find their closest hit; the
+  // box's rays hit nothing, so only its first 4 do.
+  EXPECT_EQ(b.ao.probeRays, 16 * plane + 4 * (covered - plane));
 }
 
 // RMS of the estimate and of the error against a 16384-sample bake with another seed (whose own error,

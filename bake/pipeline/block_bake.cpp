@@ -464,6 +464,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
                    {"uvMax", {texels.uvMax.x, texels.uvMax.y}},
                    {"gutter", G}};
   rep["ao"] = {{"raysCast", baked.raysCast},
+               {"probeRays", baked.probeRays},
                {"seconds", baked.seconds},
                {"raysPerSecond", baked.seconds > 0 ? double(baked.raysCast) / baked.seconds : 0.0},
                {"rmsError", baked.rmsError},

@@ -72,6 +72,7 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
   std::vector<uint8_t> capped(N, 0);
 
   const uint32_t probes = uint32_t(std::max(0, opt.insideProbes));
+  const uint32_t screen = std::min(probes, uint32_t(std::max(1, opt.insideScreenProbes)));
   // Per covered texel (by its place in coveredList), kept across the adaptive passes.
   const size_t C = coveredList.size();
   ProgressTracker tracker(progress, "rays", C);
@@ -81,8 +82,9 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
   // Casts `count[w]` more rays for each texel of `work` (indices into coveredList), continuing its
   // sequence. Rays go to Embree as streams (rtcOccluded1M / rtcIntersect1M) of a few texels at a time,
   // which Embree regroups into packets: faster than single rays or hand-made packets of 16 (measured,
-  // docs/benchmarks.md). A texel's first `probes` rays find their closest hit, which tells a back face (or a
-  // hit nearer than the contact distance) for the inside flag; the rest are occlusion rays.
+  // docs/benchmarks.md). A texel's first `screen` rays find their closest hit, which tells a back face (or a
+  // hit nearer than the contact distance) for the inside flag; when one of them does, its rays up to
+  // `probes` find theirs too (cast after the first ones); all the others are occlusion rays.
   struct RayRef {
     uint32_t w;
     bool firstHalf;  // among the first half of the texel's rays after this pass
@@ -100,6 +102,7 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
       std::vector<RTCRayHit> probeRays;
       std::vector<RTCRay> occlusionRays;
       std::vector<RayRef> probeRefs, occlusionRefs;
+      std::vector<uint32_t> frame0;  // per texel of the stream: its first sample point's frame
       std::vector<float> dx, dy, dz;
       auto setRay = [&](RTCRay& ray, const glm::vec3& org, const glm::vec3& dir) {
         ray.org_x = org.x, ray.org_y = org.y, ray.org_z = org.z;
@@ -107,50 +110,18 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
         ray.tnear = 0.0f, ray.tfar = tfar, ray.time = 0.0f;
         ray.mask = 0xFFFFFFFFu, ray.id = 0, ray.flags = 0;
       };
-      for (size_t g = range.begin(); g != range.end(); ++g) {
-        const size_t w0 = g * streamTexels, w1 = std::min(work.size(), w0 + streamTexels);
-        frames.clear(), origins.clear();
-        probeRays.clear(), occlusionRays.clear(), probeRefs.clear(), occlusionRefs.clear();
-        for (size_t w = w0; w < w1; ++w) {
-          const uint32_t k = work[w], texel = coveredList[k];
-          const uint32_t sb = texels.sampleBegin[texel], sn = texels.sampleBegin[texel + 1] - sb;
-          const uint32_t seed = aoTexelSeed(texel, opt.seed);
-          // Per sample point, once per texel: its frame and ray origin in the target's space.
-          const uint32_t f0 = uint32_t(frames.size());
-          for (uint32_t j = 0; j < sn; ++j) {
-            const TexelSample& s0 = texels.samples[sb + j];
-            const TexelSample sp = target.identity ? s0 : toTarget(s0, target.toScene, normalMatrix);
-            frames.push_back(aoRayFrame(sp));
-            origins.push_back(offsetRayOrigin(sp.p, sp.ng, scale));
-          }
-          // A pass takes a texel from n rays to at least 2n (or from 0), so its rays before the pass are the
-          // first half's and the new ones below end/2 are too.
-          const uint32_t n = rays[k], end = n + count[w], half = end / 2;
-          firstHalf[k] = hits[k];
-          if (sn == 1) {  // one sample point: its directions a vector at a time
-            dx.resize(end - n), dy.resize(end - n), dz.resize(end - n);
-            aoRayDirections(frames[f0], n, end - n, seed, dx.data(), dy.data(), dz.data());
-          }
-          for (uint32_t i = n; i < end; ++i) {
-            const uint32_t j = f0 + (sn == 1 ? 0 : i % sn);
-            const glm::vec3 dir = sn == 1 ? glm::vec3(dx[i - n], dy[i - n], dz[i - n]) : aoRayDirection(frames[j], i, seed);
-            if (i < probes) {
-              probeRays.emplace_back();
-              RTCRayHit& rh = probeRays.back();
-              setRay(rh.ray, origins[j], dir);
-              rh.hit.geomID = rh.hit.primID = rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-              probeRefs.push_back({uint32_t(w), i < half});
-            } else {
-              occlusionRays.emplace_back();
-              setRay(occlusionRays.back(), origins[j], dir);
-              occlusionRefs.push_back({uint32_t(w), i < half});
-            }
-          }
-        }
-        if (!probeRays.empty()) rtcIntersect1M(rs, &ctx, probeRays.data(), unsigned(probeRays.size()), sizeof(RTCRayHit));
-        if (!occlusionRays.empty())
-          rtcOccluded1M(rs, &ctx, occlusionRays.data(), unsigned(occlusionRays.size()), sizeof(RTCRay));
-        for (size_t r2 = 0; r2 < probeRays.size(); ++r2) {
+      auto addProbe = [&](const glm::vec3& org, const glm::vec3& dir, RayRef ref) {
+        probeRays.emplace_back();
+        setRay(probeRays.back().ray, org, dir);
+        probeRefs.push_back(ref);
+      };
+      // Closest hits of probeRays[from, end): hits, and back faces (or contacts) towards the inside flag.
+      auto castProbes = [&](size_t from) {
+        if (from == probeRays.size()) return;
+        for (size_t r2 = from; r2 < probeRays.size(); ++r2)
+          probeRays[r2].hit.geomID = probeRays[r2].hit.primID = probeRays[r2].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        rtcIntersect1M(rs, &ctx, probeRays.data() + from, unsigned(probeRays.size() - from), sizeof(RTCRayHit));
+        for (size_t r2 = from; r2 < probeRays.size(); ++r2) {
           const RTCRayHit& rh = probeRays[r2];
           const uint32_t k = work[probeRefs[r2].w];
           ++probed[k];
@@ -160,6 +131,63 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
           ++hits[k], firstHalf[k] += probeRefs[r2].firstHalf;
           back[k] += hit.t < contact || target.isBackface(hit, glm::vec3(rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z));
         }
+      };
+      for (size_t g = range.begin(); g != range.end(); ++g) {
+        const size_t w0 = g * streamTexels, w1 = std::min(work.size(), w0 + streamTexels);
+        frames.clear(), origins.clear(), frame0.clear();
+        probeRays.clear(), occlusionRays.clear(), probeRefs.clear(), occlusionRefs.clear();
+        // A pass takes a texel from n rays to at least 2n (or from 0), so its rays before the pass are the
+        // first half's and the new ones below end/2 are too.
+        for (size_t w = w0; w < w1; ++w) {
+          const uint32_t k = work[w], texel = coveredList[k];
+          const uint32_t sb = texels.sampleBegin[texel], sn = texels.sampleBegin[texel + 1] - sb;
+          const uint32_t seed = aoTexelSeed(texel, opt.seed);
+          // Per sample point, once per texel: its frame and ray origin in the target's space.
+          const uint32_t f0 = uint32_t(frames.size());
+          frame0.push_back(f0);
+          for (uint32_t j = 0; j < sn; ++j) {
+            const TexelSample& s0 = texels.samples[sb + j];
+            const TexelSample sp = target.identity ? s0 : toTarget(s0, target.toScene, normalMatrix);
+            frames.push_back(aoRayFrame(sp));
+            origins.push_back(offsetRayOrigin(sp.p, sp.ng, scale));
+          }
+          const uint32_t n = rays[k], end = n + count[w], half = end / 2;
+          firstHalf[k] = hits[k];
+          for (uint32_t i = n; i < std::min(end, screen); ++i) {  // the first probes
+            const uint32_t j = f0 + i % sn;
+            addProbe(origins[j], aoRayDirection(frames[j], i, seed), {uint32_t(w), i < half});
+          }
+        }
+        castProbes(0);
+        // The texels' other rays: the rest of the probes where a first one found a back face (or a contact),
+        // occlusion rays otherwise.
+        const size_t more = probeRays.size();
+        for (size_t w = w0; w < w1; ++w) {
+          const uint32_t k = work[w], texel = coveredList[k];
+          const uint32_t sb = texels.sampleBegin[texel], sn = texels.sampleBegin[texel + 1] - sb;
+          const uint32_t seed = aoTexelSeed(texel, opt.seed), f0 = frame0[w - w0];
+          const uint32_t n = std::max(rays[k], screen), end = rays[k] + count[w], half = end / 2;
+          if (n >= end) continue;
+          const uint32_t probeEnd = back[k] > 0 ? probes : 0;
+          if (sn == 1) {  // one sample point: its directions a vector at a time
+            dx.resize(end - n), dy.resize(end - n), dz.resize(end - n);
+            aoRayDirections(frames[f0], n, end - n, seed, dx.data(), dy.data(), dz.data());
+          }
+          for (uint32_t i = n; i < end; ++i) {
+            const uint32_t j = f0 + (sn == 1 ? 0 : i % sn);
+            const glm::vec3 dir = sn == 1 ? glm::vec3(dx[i - n], dy[i - n], dz[i - n]) : aoRayDirection(frames[j], i, seed);
+            if (i < probeEnd) {
+              addProbe(origins[j], dir, {uint32_t(w), i < half});
+            } else {
+              occlusionRays.emplace_back();
+              setRay(occlusionRays.back(), origins[j], dir);
+              occlusionRefs.push_back({uint32_t(w), i < half});
+            }
+          }
+        }
+        castProbes(more);
+        if (!occlusionRays.empty())
+          rtcOccluded1M(rs, &ctx, occlusionRays.data(), unsigned(occlusionRays.size()), sizeof(RTCRay));
         for (size_t r2 = 0; r2 < occlusionRays.size(); ++r2) {
           if (!(occlusionRays[r2].tfar < 0.0f)) continue;  // Embree sets tfar to -inf on a hit
           const uint32_t k = work[occlusionRefs[r2].w];
@@ -224,6 +252,7 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
     r.stdError[texel] = float(estimate(k));
     r.rays[texel] = rays[k];
     r.inside[texel] = probed[k] > 0 && double(back[k]) > opt.insideThreshold * double(probed[k]) ? 1 : 0;
+    r.probeRays += probed[k];
   }
   checkEmbree("tracing the block's rays");
 

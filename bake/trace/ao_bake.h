@@ -39,6 +39,9 @@ struct AoBakeOptions {
                                  // (the reference's enclosed texels, DESIGN.md 5); 0 = back faces only
   int insideProbes = 16;         // the first this many rays of a texel find their closest hit (which tells
                                  // a back face); "inside" is decided on them, the rest are occlusion rays
+  int insideScreenProbes = 4;    // ... but only the first this many where none of these hits a back face
+                                 // (or a contact): such a texel is not inside, and its other probes are
+                                 // occlusion rays (a Sobol sequence's first 4 points stratify its square)
 };
 
 struct AoBakeResult {
@@ -48,6 +51,7 @@ struct AoBakeResult {
   std::vector<uint8_t> inside;     // W*H: 1 where most of the probe rays hit back faces (or, with
                                    // contactDistance, hit back faces or nearer than it): inside geometry
   uint64_t raysCast = 0;
+  uint64_t probeRays = 0;          // of raysCast, those that found their closest hit (the inside flag's)
   double seconds = 0;
   double rmsError = 0, maxError = 0;  // over covered texels, of the estimated standard error
   size_t cappedTexels = 0;         // targetError: texels that reached maxSamples above the target
