@@ -89,6 +89,14 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
     uint32_t w;
     bool firstHalf;  // among the first half of the texel's rays after this pass
   };
+  // A texel's occlusion rays in its stream: [begin, mid) among the first half of its rays, [mid, end) not.
+  struct Span {
+    uint32_t begin, mid, end;
+  };
+  // An RTCRay that a vector's resize leaves uninitialized: every field is written before Embree reads it.
+  struct OcclusionRay : RTCRay {
+    OcclusionRay() {}
+  };
   const size_t streamTexels = 16;  // texels per stream (measured: 1 -> 0.99, 4 -> 1.03, 16 -> 1.05 of the plain loop)
   auto castPass = [&](const std::vector<uint32_t>& work, const std::vector<uint32_t>& count, bool report) {
     // Streams of fixed texels (work items [16 g, 16 g + 16)), whatever the threads: Embree traces a ray in
@@ -100,8 +108,9 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
       std::vector<AoRayFrame> frames;
       std::vector<glm::vec3> origins;
       std::vector<RTCRayHit> probeRays;
-      std::vector<RTCRay> occlusionRays;
-      std::vector<RayRef> probeRefs, occlusionRefs;
+      std::vector<OcclusionRay> occlusionRays;
+      std::vector<RayRef> probeRefs;
+      std::vector<Span> spans;  // per texel of the stream
       std::vector<uint32_t> frame0;  // per texel of the stream: its first sample point's frame
       std::vector<float> dx, dy, dz;
       auto setRay = [&](RTCRay& ray, const glm::vec3& org, const glm::vec3& dir) {
@@ -135,7 +144,7 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
       for (size_t g = range.begin(); g != range.end(); ++g) {
         const size_t w0 = g * streamTexels, w1 = std::min(work.size(), w0 + streamTexels);
         frames.clear(), origins.clear(), frame0.clear();
-        probeRays.clear(), occlusionRays.clear(), probeRefs.clear(), occlusionRefs.clear();
+        probeRays.clear(), occlusionRays.clear(), probeRefs.clear(), spans.clear();
         // A pass takes a texel from n rays to at least 2n (or from 0), so its rays before the pass are the
         // first half's and the new ones below end/2 are too.
         for (size_t w = w0; w < w1; ++w) {
@@ -166,32 +175,39 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
           const uint32_t k = work[w], texel = coveredList[k];
           const uint32_t sb = texels.sampleBegin[texel], sn = texels.sampleBegin[texel + 1] - sb;
           const uint32_t seed = aoTexelSeed(texel, opt.seed), f0 = frame0[w - w0];
-          const uint32_t n = std::max(rays[k], screen), end = rays[k] + count[w], half = end / 2;
-          if (n >= end) continue;
-          const uint32_t probeEnd = back[k] > 0 ? probes : 0;
-          if (sn == 1) {  // one sample point: its directions a vector at a time
+          const uint32_t end = rays[k] + count[w], half = end / 2;
+          uint32_t n = std::max(rays[k], screen);
+          if (sn == 1 && n < end) {  // one sample point: its directions a vector at a time
             dx.resize(end - n), dy.resize(end - n), dz.resize(end - n);
             aoRayDirections(frames[f0], n, end - n, seed, dx.data(), dy.data(), dz.data());
           }
-          for (uint32_t i = n; i < end; ++i) {
-            const uint32_t j = f0 + (sn == 1 ? 0 : i % sn);
-            const glm::vec3 dir = sn == 1 ? glm::vec3(dx[i - n], dy[i - n], dz[i - n]) : aoRayDirection(frames[j], i, seed);
-            if (i < probeEnd) {
-              addProbe(origins[j], dir, {uint32_t(w), i < half});
-            } else {
-              occlusionRays.emplace_back();
-              setRay(occlusionRays.back(), origins[j], dir);
-              occlusionRefs.push_back({uint32_t(w), i < half});
-            }
+          auto direction = [&](uint32_t i, uint32_t j) {
+            return sn == 1 ? glm::vec3(dx[i - n], dy[i - n], dz[i - n]) : aoRayDirection(frames[j], i, seed);
+          };
+          uint32_t i = n;
+          for (const uint32_t probeEnd = std::min(end, back[k] > 0 ? probes : 0); i < probeEnd; ++i) {
+            const uint32_t j = f0 + i % sn;
+            addProbe(origins[j], direction(i, j), {uint32_t(w), i < half});
+          }
+          // Rays [i, end) are occlusion rays, in order: the first half's are those below half.
+          const uint32_t o = uint32_t(occlusionRays.size()), i0 = std::min(i, end);
+          spans.push_back({o, o + (std::max(half, i0) - i0), o + (end - i0)});
+          occlusionRays.resize(spans.back().end);
+          for (; i < end; ++i) {
+            const uint32_t j = f0 + i % sn;
+            setRay(occlusionRays[o + (i - i0)], origins[j], direction(i, j));
           }
         }
         castProbes(more);
         if (!occlusionRays.empty())
           rtcOccluded1M(rs, &ctx, occlusionRays.data(), unsigned(occlusionRays.size()), sizeof(RTCRay));
-        for (size_t r2 = 0; r2 < occlusionRays.size(); ++r2) {
-          if (!(occlusionRays[r2].tfar < 0.0f)) continue;  // Embree sets tfar to -inf on a hit
-          const uint32_t k = work[occlusionRefs[r2].w];
-          ++hits[k], firstHalf[k] += occlusionRefs[r2].firstHalf;
+        for (size_t w = w0; w < w1; ++w) {
+          const Span& sp = spans[w - w0];
+          uint32_t first = 0, second = 0;  // Embree sets tfar to -inf on a hit
+          for (uint32_t q = sp.begin; q < sp.mid; ++q) first += occlusionRays[q].tfar < 0.0f;
+          for (uint32_t q = sp.mid; q < sp.end; ++q) second += occlusionRays[q].tfar < 0.0f;
+          const uint32_t k = work[w];
+          hits[k] += first + second, firstHalf[k] += first;
         }
         for (size_t w = w0; w < w1; ++w) rays[work[w]] += count[w];
       }
