@@ -106,7 +106,7 @@ TEST(Sampler, SinCosOfEveryArgument) {
 // without AVX2, which this machine would never pick) and AVX2 where the CPU has it.
 const std::vector<DirectionKernel> kKernels = [] {
   std::vector<DirectionKernel> k;
-  for (DirectionKernel c : {DirectionKernel::Auto, DirectionKernel::Baseline, DirectionKernel::Avx2})
+  for (DirectionKernel c : {DirectionKernel::Auto, DirectionKernel::Baseline, DirectionKernel::Avx2, DirectionKernel::Avx512})
     if (directionKernelRuns(c)) k.push_back(c);
   return k;
 }();

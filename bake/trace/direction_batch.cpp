@@ -1,7 +1,7 @@
 // See direction_batch.h. Integer hashing, square roots and the polynomial sin/cos (sampler.h) vectorize
-// where the target has 32-bit vector multiplies (SSE4.1 and up). The avx2 target does not enable FMA,
-// and this library is built without contraction, errno or traps (bake/trace/CMakeLists.txt), so both
-// versions give the scalar functions' bits.
+// where the target has 32-bit vector multiplies (SSE4.1 and up). This library is built without
+// contraction into FMA (which the avx512 target has), errno or traps (bake/trace/CMakeLists.txt), so every
+// version gives the scalar functions' bits.
 #include "bake/trace/direction_batch.h"
 
 #include "bake/trace/grid_bake.h"
@@ -26,6 +26,12 @@ template <class Direction>
 }
 
 template <class Direction>
+[[gnu::target("avx512f,avx512vl,avx512dq,avx512bw"), gnu::flatten]] void directionsAvx512(const Direction& dir, uint32_t n,
+                                                                                         float* x, float* y, float* z) {
+  directionLoop(dir, n, x, y, z);
+}
+
+template <class Direction>
 [[gnu::flatten]] void directionsBaseline(const Direction& dir, uint32_t n, float* x, float* y, float* z) {
   directionLoop(dir, n, x, y, z);
 }
@@ -35,17 +41,26 @@ const bool kAvx2 = [] {
   __builtin_cpu_init();
   return __builtin_cpu_supports("avx2") != 0;
 }();
+const bool kAvx512 = [] {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+         __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512bw");
+}();
 
 template <class Direction>
 void directions(DirectionKernel k, const Direction& dir, uint32_t n, float* x, float* y, float* z) {
-  if (k == DirectionKernel::Auto) k = kAvx2 ? DirectionKernel::Avx2 : DirectionKernel::Baseline;
-  if (k == DirectionKernel::Avx2) directionsAvx2(dir, n, x, y, z);
+  if (k == DirectionKernel::Auto)
+    k = kAvx512 ? DirectionKernel::Avx512 : kAvx2 ? DirectionKernel::Avx2 : DirectionKernel::Baseline;
+  if (k == DirectionKernel::Avx512) directionsAvx512(dir, n, x, y, z);
+  else if (k == DirectionKernel::Avx2) directionsAvx2(dir, n, x, y, z);
   else directionsBaseline(dir, n, x, y, z);
 }
 
 }  // namespace
 
-bool directionKernelRuns(DirectionKernel k) { return k != DirectionKernel::Avx2 || kAvx2; }
+bool directionKernelRuns(DirectionKernel k) {
+  return k == DirectionKernel::Avx2 ? kAvx2 : k == DirectionKernel::Avx512 ? kAvx512 : true;
+}
 
 void aoRayDirections(const AoRayFrame& f, uint32_t i0, uint32_t n, uint32_t seed, float* x, float* y, float* z,
                      DirectionKernel k) {

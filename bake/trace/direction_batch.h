@@ -1,5 +1,5 @@
 // The bakes' ray directions several at a time: a sample point's consecutive samples, computed by a loop
-// the compiler vectorizes (8 lanes where the CPU has AVX2, chosen once), with the same bits as the
+// the compiler vectorizes (16 lanes where the CPU has AVX-512, 8 where it has AVX2, chosen once), with the same bits as the
 // one-at-a-time functions they loop over (tests/test_sampler.cpp).
 #pragma once
 
@@ -11,8 +11,8 @@ namespace aobake {
 
 // Which version computes a batch: Auto is the CPU's choice (what the bakes use); the tests also ask for
 // Baseline (the build's target ISA: the fallback where the CPU has no AVX2) and, where
-// directionKernelRuns says so, Avx2.
-enum class DirectionKernel { Auto, Baseline, Avx2 };
+// directionKernelRuns says so, Avx2 and Avx512 (AVX-512 F, VL, DQ and BW).
+enum class DirectionKernel { Auto, Baseline, Avx2, Avx512 };
 bool directionKernelRuns(DirectionKernel k);
 
 // aoRayDirection(f, i0 + k, seed) for k < n: n floats each to x, y and z.
