@@ -132,8 +132,8 @@ def main():
           "and build quality, `rtcOccluded1` for every ray, the same origins and directions, TBB over texels. "
           "The baker's scene has default flags too (the map bake casts in a frame near its block instead of "
           "with robust traversal: `bake/trace/ray_scene.cpp`) and casts its rays as streams of 16 texels "
-          "(`rtcOccluded1M`; each texel's first 16 rays with `rtcIntersect1M`, whose closest hits tell back faces "
-          "for the inside flag).\n",
+          "(`rtcOccluded1M`; each texel's first 4 rays with `rtcIntersect1M`, whose closest hits tell back faces "
+          "for the inside flag, and its first 16 where one of those 4 hits a back face).\n",
           "| | rays | seconds | rays/s | hits |",
           "|---|---|---|---|---|",
           f"| plain Embree loop | {m['plain']['rays']:,.0f} | {m['plain']['seconds']:.3f} | {m['plain']['raysPerSecond']:.3g} | {m['plain']['hits']:,} |",

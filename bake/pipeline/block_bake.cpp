@@ -414,7 +414,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
     for (size_t i = 0; i < N; ++i) errImg.planes[1][i] = float(baked.rays[i]), errImg.planes[2][i] = float(baked.inside[i]);
     addCommonAttributes(errImg, eff, name, inputHash);
     errImg.set("aobake:estimator", aoEstimatorName(ao));
-    errImg.set("aobake:content", std::string("Y = estimated standard error of V; rays = rays cast; inside = 1 where most of the first 16 rays (probe rays) hit back faces"));
+    errImg.set("aobake:content", std::string("Y = estimated standard error of V; rays = rays cast; inside = 1 where most of the probe rays (the first 4 rays, or the first 16 where one of those 4 does) hit back faces"));
     writes.push_back([&] { writeExr(outDir / fs::u8path(name + ".error.exr"), errImg); });
     outputs["error"] = name + ".error.exr";
   }
