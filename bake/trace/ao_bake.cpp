@@ -97,6 +97,7 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
   struct OcclusionRay : RTCRay {
     OcclusionRay() {}
   };
+  static_assert(sizeof(OcclusionRay) == sizeof(RTCRay), "Embree reads the stream with RTCRay's stride");
   const size_t streamTexels = 16;  // texels per stream (measured: 1 -> 0.99, 4 -> 1.03, 16 -> 1.05 of the plain loop)
   auto castPass = [&](const std::vector<uint32_t>& work, const std::vector<uint32_t>& count, bool report) {
     // Streams of fixed texels (work items [16 g, 16 g + 16)), whatever the threads: Embree traces a ray in
@@ -200,7 +201,7 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
         }
         castProbes(more);
         if (!occlusionRays.empty())
-          rtcOccluded1M(rs, &ctx, occlusionRays.data(), unsigned(occlusionRays.size()), sizeof(RTCRay));
+          rtcOccluded1M(rs, &ctx, occlusionRays.data(), unsigned(occlusionRays.size()), sizeof(OcclusionRay));
         for (size_t w = w0; w < w1; ++w) {
           const Span& sp = spans[w - w0];
           uint32_t first = 0, second = 0;  // Embree sets tfar to -inf on a hit
