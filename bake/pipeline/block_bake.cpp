@@ -2,15 +2,18 @@
 #include "bake/pipeline/block_bake.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include "bake/trace/ao_bake.h"
 #include "bake/runtime/errors.h"
@@ -176,6 +179,30 @@ bool upToDate(const fs::path& jsonPath, const fs::path& outDir, const std::strin
   } catch (...) {
     return false;
   }
+}
+
+// Runs the jobs (each with its size: the bytes it writes before compression) on the worker threads, the
+// largest first, each thread taking the next when it is done. A parallel_for's split in halves gave one
+// thread both of a bake's RGBA maps (a 256 x 256 bake: 29 ms of writing against 19 this way).
+void runLargestFirst(std::vector<std::pair<size_t, std::function<void()>>>& jobs) {
+  std::stable_sort(jobs.begin(), jobs.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::atomic<size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr first;
+  std::mutex m;
+  const size_t workers = std::min(jobs.size(), size_t(std::max(1, tbb::this_task_arena::max_concurrency())));
+  tbb::parallel_for(size_t(0), workers, [&](size_t) {
+    for (size_t i; !failed && (i = next++) < jobs.size();) {
+      try {
+        jobs[i].second();
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(m);
+        if (!first) first = std::current_exception();
+        failed = true;
+      }
+    }
+  });
+  if (first) std::rethrow_exception(first);
 }
 
 }  // namespace
@@ -386,24 +413,24 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
   };
   // The files are written concurrently (each to a temporary name, then renamed): for small bakes the
   // writing is the largest phase after the rays.
-  std::vector<std::function<void()>> writes;
+  std::vector<std::pair<size_t, std::function<void()>>> writes;
   ExrImage aoImg;
   aoImg.width = W, aoImg.height = H;
   aoImg.channels = {"Y"};
   aoImg.planes = {V};
   addCommonAttributes(aoImg, eff, name, inputHash);
   aoImg.set("aobake:content", std::string("visibility V = 1 - AO (1 = unoccluded)"));
-  writes.push_back([&] { writeExr(outDir / fs::u8path(name + ".ao.exr"), aoImg); });
+  writes.push_back({N * 4, [&] { writeExr(outDir / fs::u8path(name + ".ao.exr"), aoImg); }});
   outputs["ao"] = name + ".ao.exr";
-  writes.push_back([&] { writePng16Grey(outDir / fs::u8path(name + ".ao.png"), W, H, V); });
+  writes.push_back({N * 2, [&] { writePng16Grey(outDir / fs::u8path(name + ".ao.png"), W, H, V); }});
   outputs["aoPng"] = name + ".ao.png";
   // With --unwrap the maps are laid out on the UV copy: it is an output too (an up-to-date bake needs it).
   if (o.unwrap) outputs["unwrapped"] = name + ".unwrapped.glb";
   const ExrImage posImg = rgbaImage(P, "block-space position (m); A = coverage");
-  writes.push_back([&] { writeExr(outDir / fs::u8path(name + ".position.exr"), posImg); });
+  writes.push_back({N * 16, [&] { writeExr(outDir / fs::u8path(name + ".position.exr"), posImg); }});
   outputs["position"] = name + ".position.exr";
   const ExrImage nrmImg = rgbaImage(Nm, "block-space unit shading normal; A = coverage");
-  writes.push_back([&] { writeExr(outDir / fs::u8path(name + ".normal.exr"), nrmImg); });
+  writes.push_back({N * 16, [&] { writeExr(outDir / fs::u8path(name + ".normal.exr"), nrmImg); }});
   outputs["normal"] = name + ".normal.exr";
   ExrImage errImg;
   if (o.errorMap) {
@@ -415,7 +442,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
     addCommonAttributes(errImg, eff, name, inputHash);
     errImg.set("aobake:estimator", aoEstimatorName(ao));
     errImg.set("aobake:content", std::string("Y = estimated standard error of V; rays = rays cast; inside = 1 where most of the probe rays (the first 4 rays, or the first 16 where one of those 4 does) hit back faces"));
-    writes.push_back([&] { writeExr(outDir / fs::u8path(name + ".error.exr"), errImg); });
+    writes.push_back({N * 12, [&] { writeExr(outDir / fs::u8path(name + ".error.exr"), errImg); }});
     outputs["error"] = name + ".error.exr";
   }
   ExrImage gridCommon;
@@ -423,10 +450,12 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
     addCommonAttributes(gridCommon, eff, name, inputHash);
     gridCommon.set("aobake:gridPoints", o.gridPoints);
     if (std::isinf(o.distance)) gridCommon.set("aobake:gridMargin", o.gridMargin);
-    writes.push_back([&] { writeGridFile(outDir / fs::u8path(name + ".grid.exr"), grid.grid, gridCommon.attributes); });
+    const AoGrid& g = grid.grid;
+    const size_t gridBytes = size_t(g.res.x) * g.res.y * g.res.z * (g.hasDirection ? 16 : 4);
+    writes.push_back({gridBytes, [&] { writeGridFile(outDir / fs::u8path(name + ".grid.exr"), grid.grid, gridCommon.attributes); }});
     outputs["grid"] = name + ".grid.exr";
   }
-  tbb::parallel_for(size_t(0), writes.size(), [&](size_t i) { writes[i](); });
+  runLargestFirst(writes);
 
   // The report, written last: it is the record that the outputs above are complete.
   double minV = 1, sumV = 0;
