@@ -80,7 +80,9 @@ BlockScene::BlockScene(const BlockMesh& mesh, bool ignoreBackfaces, bool robust)
   // traversal they cast 14 % faster (the heightfield at 256 x 256) and a closed box leaks 1e-7 of its
   // rays near its origin (6 to 8 rays of 55 M; none with it), but 4e-3 when the box sits 1000 times its
   // size from the origin, so the map bake casts in a frame near its block (rayFrameOrigin). Embree's
-  // default build quality: the high-quality build traced no faster here.
+  // default build quality: on the heightfield at 256 x 256 the high-quality build took 0.15 to 0.23 s
+  // against 0.035 and traced 1 to 3 % faster at 512 and 1024 samples, slower overall; the low one
+  // neither built nor traced measurably faster.
   if (robust) rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
   const size_t nt = mesh.triangles.size();
   normals_.resize(nt);
