@@ -183,7 +183,7 @@ bool upToDate(const fs::path& jsonPath, const fs::path& outDir, const std::strin
 
 // Runs the jobs (each with its size: the bytes it writes before compression) on the worker threads, the
 // largest first, each thread taking the next when it is done. A parallel_for's split in halves gave one
-// thread both of a bake's RGBA maps (a 256 x 256 bake: 29 ms of writing against 19 this way).
+// thread both of a bake's RGBA maps (the heightfield at 256 x 256: a write phase of 0.045 s against 0.036).
 void runLargestFirst(std::vector<std::pair<size_t, std::function<void()>>>& jobs) {
   std::stable_sort(jobs.begin(), jobs.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
   std::atomic<size_t> next{0};

@@ -112,7 +112,10 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
       std::vector<OcclusionRay> occlusionRays;
       std::vector<RayRef> probeRefs;
       std::vector<Span> spans;  // per texel of the stream
-      std::vector<uint32_t> frame0;  // per texel of the stream: its first sample point's frame
+      struct StreamTexel {
+        uint32_t f0, sn, seed;  // its first sample point's frame, its sample points, its sequence's seed
+      };
+      std::vector<StreamTexel> streamTexel;  // per texel of the stream
       std::vector<float> dx, dy, dz;
       auto setRay = [&](RTCRay& ray, const glm::vec3& org, const glm::vec3& dir) {
         ray.org_x = org.x, ray.org_y = org.y, ray.org_z = org.z;
@@ -144,7 +147,7 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
       };
       for (size_t g = range.begin(); g != range.end(); ++g) {
         const size_t w0 = g * streamTexels, w1 = std::min(work.size(), w0 + streamTexels);
-        frames.clear(), origins.clear(), frame0.clear();
+        frames.clear(), origins.clear(), streamTexel.clear();
         probeRays.clear(), occlusionRays.clear(), probeRefs.clear(), spans.clear();
         // A pass takes a texel from n rays to at least 2n (or from 0), so its rays before the pass are the
         // first half's and the new ones below end/2 are too.
@@ -154,7 +157,7 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
           const uint32_t seed = aoTexelSeed(texel, opt.seed);
           // Per sample point, once per texel: its frame and ray origin in the target's space.
           const uint32_t f0 = uint32_t(frames.size());
-          frame0.push_back(f0);
+          streamTexel.push_back({f0, sn, seed});
           for (uint32_t j = 0; j < sn; ++j) {
             const TexelSample& s0 = texels.samples[sb + j];
             const TexelSample sp = target.identity ? s0 : toTarget(s0, target.toScene, normalMatrix);
@@ -173,9 +176,8 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
         // occlusion rays otherwise.
         const size_t more = probeRays.size();
         for (size_t w = w0; w < w1; ++w) {
-          const uint32_t k = work[w], texel = coveredList[k];
-          const uint32_t sb = texels.sampleBegin[texel], sn = texels.sampleBegin[texel + 1] - sb;
-          const uint32_t seed = aoTexelSeed(texel, opt.seed), f0 = frame0[w - w0];
+          const uint32_t k = work[w];
+          const auto [f0, sn, seed] = streamTexel[w - w0];
           const uint32_t end = rays[k] + count[w], half = end / 2;
           uint32_t n = std::max(rays[k], screen);
           if (sn == 1 && n < end) {  // one sample point: its directions a vector at a time
