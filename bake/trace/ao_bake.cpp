@@ -177,7 +177,8 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
         const size_t more = probeRays.size();
         for (size_t w = w0; w < w1; ++w) {
           const uint32_t k = work[w];
-          const auto [f0, sn, seed] = streamTexel[w - w0];
+          const StreamTexel& st = streamTexel[w - w0];
+          const uint32_t f0 = st.f0, sn = st.sn, seed = st.seed;  // (clang 14 cannot capture structured bindings)
           const uint32_t end = rays[k] + count[w], half = end / 2;
           uint32_t n = std::max(rays[k], screen);
           if (sn == 1 && n < end) {  // one sample point: its directions a vector at a time
