@@ -49,6 +49,23 @@ TEST(CliBake, BrokenInputsExitThreeWithOneMessageAndReplaceNothing) {
   }
 }
 
+// A map that cannot be put in place (its name is taken by a folder) is an output failure: exit 4, one
+// message naming it, no report (the record that the outputs are complete), no temporary file left.
+// The maps are written concurrently, the largest first; the failure of one must reach the command.
+TEST(CliBake, AMapThatCannotBeWrittenExitsFourWithoutAReport) {
+  fs::path d = scratchDir("cli-unwritable-map");
+  writeCornerBlock(d / "corner.glb");
+  fs::create_directories(d / "out" / "corner.normal.exr");
+  RunResult r = runAobake("bake " + q(d / "corner.glb") + " -o " + q(d / "out") +
+                          " -q --resolution 32 --samples 16 --no-grid");
+  EXPECT_EQ(r.code, 4) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("corner.normal.exr"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d / "out" / "corner.bake.json"));
+  for (auto& e : fs::directory_iterator(d / "out"))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+}
+
 TEST(CliBake, IgnoredRequiredExtensionBakesAndIsRecordedForTheReference) {
   fs::path d = scratchDir("cli-ignore-extension");
   nlohmann::json j = quadGltf(QuadData{});

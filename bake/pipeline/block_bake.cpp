@@ -9,11 +9,11 @@
 #include <fstream>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <optional>
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 #include "bake/trace/ao_bake.h"
 #include "bake/runtime/errors.h"
@@ -187,22 +187,11 @@ bool upToDate(const fs::path& jsonPath, const fs::path& outDir, const std::strin
 void runLargestFirst(std::vector<std::pair<size_t, std::function<void()>>>& jobs) {
   std::stable_sort(jobs.begin(), jobs.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
   std::atomic<size_t> next{0};
-  std::atomic<bool> failed{false};
-  std::exception_ptr first;
-  std::mutex m;
   const size_t workers = std::min(jobs.size(), size_t(std::max(1, tbb::this_task_arena::max_concurrency())));
+  // A job that throws cancels the loop (no further job starts) and TBB rethrows its exception here.
   tbb::parallel_for(size_t(0), workers, [&](size_t) {
-    for (size_t i; !failed && (i = next++) < jobs.size();) {
-      try {
-        jobs[i].second();
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(m);
-        if (!first) first = std::current_exception();
-        failed = true;
-      }
-    }
+    for (size_t i; !tbb::is_current_task_group_canceling() && (i = next++) < jobs.size();) jobs[i].second();
   });
-  if (first) std::rethrow_exception(first);
 }
 
 }  // namespace
