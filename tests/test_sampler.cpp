@@ -103,7 +103,7 @@ TEST(Sampler, SinCosOfEveryArgument) {
 }
 
 // Every version of the batches that runs here: the CPU's choice, the baseline (the fallback for CPUs
-// without AVX2, which this machine would never pick) and AVX2 where the CPU has it.
+// without AVX2, which this machine would never pick), and AVX2 and AVX-512 where the CPU has them.
 const std::vector<DirectionKernel> kKernels = [] {
   std::vector<DirectionKernel> k;
   for (DirectionKernel c : {DirectionKernel::Auto, DirectionKernel::Baseline, DirectionKernel::Avx2, DirectionKernel::Avx512})

@@ -167,7 +167,7 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
           const uint32_t n = rays[k], end = n + count[w], half = end / 2;
           firstHalf[k] = hits[k];
           for (uint32_t i = n; i < std::min(end, screen); ++i) {  // the first probes
-            const uint32_t j = f0 + i % sn;
+            const uint32_t j = f0 + (sn == 1 ? 0 : i % sn);
             addProbe(origins[j], aoRayDirection(frames[j], i, seed), {uint32_t(w), i < half});
           }
         }
@@ -185,22 +185,19 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
             dx.resize(end - n), dy.resize(end - n), dz.resize(end - n);
             aoRayDirections(frames[f0], n, end - n, seed, dx.data(), dy.data(), dz.data());
           }
-          auto direction = [&](uint32_t i, uint32_t j) {
-            return sn == 1 ? glm::vec3(dx[i - n], dy[i - n], dz[i - n]) : aoRayDirection(frames[j], i, seed);
+          // Ray i's sample point (no division per ray for the usual single point) and direction.
+          auto point = [&](uint32_t i) { return f0 + (sn == 1 ? 0 : i % sn); };
+          auto direction = [&](uint32_t i) {
+            return sn == 1 ? glm::vec3(dx[i - n], dy[i - n], dz[i - n]) : aoRayDirection(frames[point(i)], i, seed);
           };
           uint32_t i = n;
-          for (const uint32_t probeEnd = std::min(end, back[k] > 0 ? probes : 0); i < probeEnd; ++i) {
-            const uint32_t j = f0 + i % sn;
-            addProbe(origins[j], direction(i, j), {uint32_t(w), i < half});
-          }
+          for (const uint32_t probeEnd = std::min(end, back[k] > 0 ? probes : 0); i < probeEnd; ++i)
+            addProbe(origins[point(i)], direction(i), {uint32_t(w), i < half});
           // Rays [i, end) are occlusion rays, in order: the first half's are those below half.
           const uint32_t o = uint32_t(occlusionRays.size()), i0 = std::min(i, end);
           spans.push_back({o, o + (std::max(half, i0) - i0), o + (end - i0)});
           occlusionRays.resize(spans.back().end);
-          for (; i < end; ++i) {
-            const uint32_t j = f0 + i % sn;
-            setRay(occlusionRays[o + (i - i0)], origins[j], direction(i, j));
-          }
+          for (; i < end; ++i) setRay(occlusionRays[o + (i - i0)], origins[point(i)], direction(i));
         }
         castProbes(more);
         if (!occlusionRays.empty())
