@@ -1,4 +1,4 @@
-// PNG files through libpng's simplified API: 16-bit grey AO maps for engines and viewers (stored
+// PNG files through libpng (its simplified API, and the full one where the AO map's compression is set): 16-bit grey AO maps for engines and viewers (stored
 // linearly: glTF's occlusionTexture is data, not colour), 8-bit sRGB RGB for previews and heat maps.
 // Atomic writes.
 #pragma once

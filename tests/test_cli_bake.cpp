@@ -10,6 +10,7 @@
 #include "cli_runner.h"
 #include "bake/runtime/exr_io.h"
 #include "formats/gltf_writer.h"
+#include "formats/png_io.h"
 #include "gltf_fixtures.h"
 #include "mesh_builders.h"
 
@@ -168,6 +169,16 @@ TEST(CliBake, OutputsHaveTheDocumentedChannelsHeadersAndReport) {
     ASSERT_LE(V[i], 1.0f);
     covered += A[i] == 1.0f;
   }
+  // The PNG holds the same map in 16 bits, stored linearly: gAMA 1.0 (100000) before the pixels.
+  PngGrey16 png = readPng16Grey(d / "out" / "corner.ao.png");
+  ASSERT_EQ(png.width, 64);
+  ASSERT_EQ(png.pixels.size(), V.size());
+  for (size_t i = 0; i < V.size(); ++i) ASSERT_EQ(png.pixels[i], uint16_t(std::lround(V[i] * 65535.0f))) << i;
+  const std::string pngBytes = readAll(d / "out" / "corner.ao.png");
+  const size_t gama = pngBytes.find("gAMA");
+  ASSERT_NE(gama, std::string::npos);
+  EXPECT_EQ(pngBytes.substr(gama + 4, 4), std::string("\x00\x01\x86\xa0", 4));
+  EXPECT_LT(gama, pngBytes.find("IDAT"));
   nlohmann::json rep = nlohmann::json::parse(readAll(d / "out" / "corner.bake.json"));
   EXPECT_EQ(rep["texels"]["covered"].get<size_t>(), covered);
   EXPECT_EQ(rep["parameters"]["samples"], 32);
