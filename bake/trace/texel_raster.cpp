@@ -28,23 +28,39 @@ inline glm::dvec3 barycentric(const Tri2& t, const glm::dvec2& q) {
   return glm::dvec3(edgeFn(t.b, t.c, q), edgeFn(t.c, t.a, q), edgeFn(t.a, t.b, q)) / t.area;
 }
 
-// Do the triangle's and the unit square [x,x+1]x[y,y+1]'s interiors intersect? (separating axes)
-bool touchesTexel(const Tri2& t, double x, double y) {
+// A triangle's separating axes against a texel square: per edge, its normal and the triangle's extent along
+// it. Computed once per triangle and tile rather than per texel (the same arithmetic, so the same bits).
+struct TriAxes {
+  glm::dvec2 axis[3];
+  double tmin[3], tmax[3];
+};
+
+TriAxes triAxes(const Tri2& t) {
+  TriAxes a;
   const glm::dvec2 v[3] = {t.a, t.b, t.c};
-  const glm::dvec2 sq[4] = {{x, y}, {x + 1, y}, {x, y + 1}, {x + 1, y + 1}};
   for (int e = 0; e < 3; ++e) {
     glm::dvec2 d = v[(e + 1) % 3] - v[e];
-    glm::dvec2 axis(-d.y, d.x);
-    double tmin = INFINITY, tmax = -INFINITY, smin = INFINITY, smax = -INFINITY;
+    a.axis[e] = glm::dvec2(-d.y, d.x);
+    double tmin = INFINITY, tmax = -INFINITY;
     for (int k = 0; k < 3; ++k) {
-      double p = glm::dot(axis, v[k]);
+      double p = glm::dot(a.axis[e], v[k]);
       tmin = std::min(tmin, p), tmax = std::max(tmax, p);
     }
+    a.tmin[e] = tmin, a.tmax[e] = tmax;
+  }
+  return a;
+}
+
+// Do the triangle's and the unit square [x,x+1]x[y,y+1]'s interiors intersect? (separating axes)
+bool touchesTexel(const TriAxes& a, double x, double y) {
+  const glm::dvec2 sq[4] = {{x, y}, {x + 1, y}, {x, y + 1}, {x + 1, y + 1}};
+  for (int e = 0; e < 3; ++e) {
+    double smin = INFINITY, smax = -INFINITY;
     for (int k = 0; k < 4; ++k) {
-      double p = glm::dot(axis, sq[k]);
+      double p = glm::dot(a.axis[e], sq[k]);
       smin = std::min(smin, p), smax = std::max(smax, p);
     }
-    if (tmax <= smin || tmin >= smax) return false;
+    if (a.tmax[e] <= smin || a.tmin[e] >= smax) return false;
   }
   return true;  // the box axes were tested by the caller's bounding-box loop
 }
@@ -56,9 +72,8 @@ inline double segmentParam(const glm::dvec2& a, const glm::dvec2& b, const glm::
   return len2 > 0 ? std::clamp(glm::dot(q - a, d) / len2, 0.0, 1.0) : 0.0;
 }
 
-// Barycentrics of the point of the triangle nearest to q, and the squared distance.
-glm::dvec3 nearestOnTriangle(const Tri2& t, const glm::dvec2& q, double& dist2) {
-  glm::dvec3 w = barycentric(t, q);
+// Barycentrics of the point of the triangle nearest to q, and the squared distance; w = barycentric(t, q).
+glm::dvec3 nearestOnTriangle(const Tri2& t, const glm::dvec2& q, const glm::dvec3& w, double& dist2) {
   if (w.x >= 0 && w.y >= 0 && w.z >= 0) {
     dist2 = 0;
     return w;
@@ -187,23 +202,26 @@ TexelMap rasterizeTexels(const BlockMesh& mesh, const TexelRasterOptions& opt) {
     std::vector<SubRecord> sub(size_t(tw) * th * K * K);
     for (uint32_t ti : bins[tile]) {
       const Tri2& tr = tris[ti];
+      const TriAxes axes = triAxes(tr);
       double x0 = std::min({tr.a.x, tr.b.x, tr.c.x}), x1 = std::max({tr.a.x, tr.b.x, tr.c.x});
       double y0 = std::min({tr.a.y, tr.b.y, tr.c.y}), y1 = std::max({tr.a.y, tr.b.y, tr.c.y});
       int xa = std::max(X0, int(std::floor(x0))), xb = std::min(X1 - 1, int(std::ceil(x1)) - 1);
       int ya = std::max(Y0, int(std::floor(y0))), yb = std::min(Y1 - 1, int(std::ceil(y1)) - 1);
       for (int y = ya; y <= yb; ++y)
         for (int x = xa; x <= xb; ++x) {
-          if (!touchesTexel(tr, x, y)) continue;
+          if (!touchesTexel(axes, x, y)) continue;
           size_t li = size_t(y - Y0) * tw + (x - X0);
           TexelRecord& rec = texel[li];
           rec.touched = true;
           double d2;
-          glm::dvec3 wn = nearestOnTriangle(tr, glm::dvec2(x + 0.5, y + 0.5), d2);
+          const glm::dvec2 centre(x + 0.5, y + 0.5);
+          const glm::dvec3 wc = barycentric(tr, centre);
+          glm::dvec3 wn = nearestOnTriangle(tr, centre, wc, d2);
           if (d2 < rec.dist2) rec.dist2 = d2, rec.tri = ti, rec.w = glm::vec3(wn);
           for (int sy = 0; sy < K; ++sy)
             for (int sx = 0; sx < K; ++sx) {
               glm::dvec2 q(x + (sx + 0.5) / K, y + (sy + 0.5) / K);
-              glm::dvec3 w = barycentric(tr, q);
+              glm::dvec3 w = K == 1 ? wc : barycentric(tr, q);  // K = 1: q is the centre
               if (!(w.x >= 0 && w.y >= 0 && w.z >= 0)) continue;
               SubRecord& sr = sub[li * K * K + size_t(sy) * K + sx];
               if (sr.tri == kNone) sr.tri = ti, sr.w = glm::vec3(w);
@@ -212,6 +230,7 @@ TexelMap rasterizeTexels(const BlockMesh& mesh, const TexelRasterOptions& opt) {
         }
     }
     auto& samples = tileSamples[tile];
+    samples.reserve(size_t(tw) * th);  // at least one per touched texel
     for (int y = Y0; y < Y1; ++y)
       for (int x = X0; x < X1; ++x) {
         size_t li = size_t(y - Y0) * tw + (x - X0);
