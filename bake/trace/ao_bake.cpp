@@ -1,4 +1,4 @@
-// Map bake: see ao_bake.h. Covered texels are processed in fixed chunks by TBB; every texel's rays
+// Map bake: see ao_bake.h. Covered texels are processed in fixed chunks by TBB, in Z order; every texel's rays
 // depend only on its index and the seed, so the result is bit-identical for any thread count.
 #include "bake/trace/ao_bake.h"
 
@@ -43,6 +43,33 @@ TexelSample toTarget(const TexelSample& s, const glm::dmat4& m, const glm::dmat3
   return o;
 }
 
+// The even bits of v, packed: one coordinate of a Morton (Z-order) code.
+uint32_t evenBits(uint64_t v) {
+  v &= 0x5555555555555555ull;
+  v = (v | (v >> 1)) & 0x3333333333333333ull;
+  v = (v | (v >> 2)) & 0x0F0F0F0F0F0F0F0Full;
+  v = (v | (v >> 4)) & 0x00FF00FF00FF00FFull;
+  v = (v | (v >> 8)) & 0x0000FFFF0000FFFFull;
+  v = (v | (v >> 16)) & 0x00000000FFFFFFFFull;
+  return uint32_t(v);
+}
+
+// The covered texels in Morton (Z) order, a fixed order whatever the threads: a stream's 16 texels are a
+// 4 x 4 block rather than a sixteenth of a row, so their rays start closer together and share more of the
+// BVH in the caches (the heightfield at 256 x 256: the trace 1 to 2 % faster, the maps identical).
+std::vector<uint32_t> coveredInZOrder(const TexelMap& texels) {
+  std::vector<uint32_t> list;
+  list.reserve(texels.coveredTexels);
+  const uint32_t W = uint32_t(texels.width), H = uint32_t(texels.height);
+  uint64_t side = 1;
+  while (side < W || side < H) side <<= 1;
+  for (uint64_t m = 0; m < side * side; ++m) {
+    const uint32_t x = evenBits(m), y = evenBits(m >> 1);
+    if (x < W && y < H && texels.covered[size_t(y) * W + x]) list.push_back(y * W + x);
+  }
+  return list;
+}
+
 }  // namespace
 
 AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBakeOptions& opt,
@@ -55,10 +82,7 @@ AoBakeResult bakeAo(const AoTarget& target, const TexelMap& texels, const AoBake
   r.rays.assign(N, 0);
   r.inside.assign(N, 0);
 
-  std::vector<uint32_t> coveredList;
-  coveredList.reserve(texels.coveredTexels);
-  for (size_t i = 0; i < N; ++i)
-    if (texels.covered[i]) coveredList.push_back(uint32_t(i));
+  const std::vector<uint32_t> coveredList = coveredInZOrder(texels);
 
   const bool adaptive = opt.targetError > 0;
   const uint32_t fixedN = uint32_t(std::max(1, opt.samples));
