@@ -12,6 +12,7 @@
 #include <optional>
 
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 #include <tbb/task_arena.h>
 #include <tbb/task_group.h>
 
@@ -291,11 +292,16 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
   std::optional<BlockMesh> moved;
   if (frame != glm::dvec3(0.0)) moved = meshInFrame(mesh, frame);
   const BlockMesh& local = moved ? *moved : mesh;
-  TexelMap texels = rasterizeTexels(local, ro);
+  // The UV set's claims are counted (one thread, a loop over the triangles) while the texels are
+  // rasterized: the raster's binning is serial too, and the two overlap.
+  TexelMap texels;
+  UvClaims claims;
+  tbb::parallel_invoke([&] { texels = rasterizeTexels(local, ro); },
+                       [&] { claims = countUvClaims(local, ro.width, ro.height); });
   if (interruptFlag()) throw InterruptedError();
   const std::string uvName = "TEXCOORD_" + std::to_string(eff.uvSet);
   // A UV set made for colour (palette lookups, tiling atlases) cannot carry an AO map.
-  const UvQuality quality = measureUvQuality(local, texels, eff.uvSet);
+  const UvQuality quality = measureUvQuality(local, texels, eff.uvSet, claims);
   const std::string unusable = uvUnusableReason(quality);
   if (!unusable.empty()) {
     // Generated UVs are clean except where a mesh placed by several nodes shares its charts (warned by the unwrap).

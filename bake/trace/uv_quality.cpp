@@ -30,22 +30,14 @@ std::string number(double v) {
 
 }  // namespace
 
-UvQuality measureUvQuality(const BlockMesh& mesh, const TexelMap& texels, int uvSet,
-                           const UvQualityThresholds& th) {
-  UvQuality q;
-  q.uvSet = uvSet;
-  q.present = mesh.hasUv();
-  q.triangles = mesh.triangles.size();
-  q.resolution = texels.width;
-  if (!q.present) return q;
-  q.zeroAreaTriangles = texels.zeroAreaUvTriangles;
-  q.coveredTexels = texels.coveredTexels;
-  q.rasterOverlapTexels = texels.overlapTexels;
+UvClaims countUvClaims(const BlockMesh& mesh, int width, int height, const UvQualityThresholds& th) {
+  UvClaims c;
+  if (!mesh.hasUv()) return c;
   // Claims per texel centre, top-left rule on counter-clockwise-normalized triangles. The work is the
   // triangles' bounding boxes in texels; past kClaimBudget (a tiling atlas whose every triangle spans the
   // map) the centres of a coarser grid are counted instead (the fraction is an area ratio).
   constexpr double kClaimBudget = 6.4e7;
-  int W = texels.width, H = texels.height;
+  int W = width, H = height;
   if (W > 0 && H > 0) {
     double work = 0;
     for (const auto& t : mesh.triangles) {
@@ -59,7 +51,7 @@ UvQuality measureUvQuality(const BlockMesh& mesh, const TexelMap& texels, int uv
       W = std::max(std::min(W, 64), int(W * f));
       H = std::max(std::min(H, 64), int(H * f));
     }
-    q.claimResolution = W;
+    c.claimResolution = W;
     std::vector<uint8_t> claims(size_t(W) * H, 0);
     for (const auto& t : mesh.triangles) {
       glm::dvec2 v[3];
@@ -78,11 +70,11 @@ UvQuality measureUvQuality(const BlockMesh& mesh, const TexelMap& texels, int uv
       }
       for (int y = ya; y <= yb; ++y)
         for (int x = xa; x <= xb; ++x) {
-          glm::dvec2 c(x + 0.5, y + 0.5);
+          glm::dvec2 p(x + 0.5, y + 0.5);
           bool inside = true;
           for (int e = 0; e < 3 && inside; ++e) {
             const glm::dvec2 &a = v[e], &b = v[(e + 1) % 3];
-            double w = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+            double w = (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
             inside = w > 0 || (w == 0 && topLeft[e]);
           }
           if (inside) {
@@ -91,10 +83,8 @@ UvQuality measureUvQuality(const BlockMesh& mesh, const TexelMap& texels, int uv
           }
         }
     }
-    for (uint8_t n : claims) q.claimedTexels += n >= 1, q.overlapTexels += n >= 2;
+    for (uint8_t n : claims) c.claimedTexels += n >= 1, c.overlapTexels += n >= 2;
   }
-  q.min = texels.uvMin;
-  q.max = texels.uvMax;
   const float lo = float(-th.rangeTolerance), hi = float(1.0 + th.rangeTolerance);
   for (const auto& t : mesh.triangles) {
     bool out = false;
@@ -102,14 +92,37 @@ UvQuality measureUvQuality(const BlockMesh& mesh, const TexelMap& texels, int uv
       glm::vec2 u = mesh.uvs[t[k]];
       out |= !(u.x >= lo && u.x <= hi && u.y >= lo && u.y <= hi);
     }
-    q.outsideTriangles += out;
+    c.outsideTriangles += out;
   }
+  return c;
+}
+
+UvQuality measureUvQuality(const BlockMesh& mesh, const TexelMap& texels, int uvSet, const UvClaims& claims) {
+  UvQuality q;
+  q.uvSet = uvSet;
+  q.present = mesh.hasUv();
+  q.triangles = mesh.triangles.size();
+  q.resolution = texels.width;
+  if (!q.present) return q;
+  q.zeroAreaTriangles = texels.zeroAreaUvTriangles;
+  q.coveredTexels = texels.coveredTexels;
+  q.rasterOverlapTexels = texels.overlapTexels;
+  q.claimResolution = claims.claimResolution;
+  q.claimedTexels = claims.claimedTexels;
+  q.overlapTexels = claims.overlapTexels;
+  q.outsideTriangles = claims.outsideTriangles;
+  q.min = texels.uvMin;
+  q.max = texels.uvMax;
   if (q.triangles) {
     q.zeroAreaFraction = double(q.zeroAreaTriangles) / double(q.triangles);
     q.outsideFraction = double(q.outsideTriangles) / double(q.triangles);
   }
   if (q.claimedTexels) q.overlapFraction = double(q.overlapTexels) / double(q.claimedTexels);
   return q;
+}
+
+UvQuality measureUvQuality(const BlockMesh& mesh, const TexelMap& texels, int uvSet, const UvQualityThresholds& th) {
+  return measureUvQuality(mesh, texels, uvSet, countUvClaims(mesh, texels.width, texels.height, th));
 }
 
 std::string uvUnusableReason(const UvQuality& q, const UvQualityThresholds& th) {

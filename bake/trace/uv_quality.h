@@ -56,7 +56,18 @@ struct UvQuality {
   int resolution = 0;             // the TexelMap's width (the overlap measure depends on it)
 };
 
-// Measures mesh.uvs (the set the mesh was loaded with) against the TexelMap rasterized from it.
+// The part of the measure that needs only the mesh and the map's size: the claims per texel centre and
+// the triangles outside the range. The bake counts them while the texels are rasterized.
+struct UvClaims {
+  size_t claimedTexels = 0, overlapTexels = 0, outsideTriangles = 0;
+  int claimResolution = 0;
+};
+UvClaims countUvClaims(const BlockMesh& mesh, int width, int height, const UvQualityThresholds& thresholds = {});
+
+// Measures mesh.uvs (the set the mesh was loaded with) against the TexelMap rasterized from it, with its
+// claims counted by countUvClaims (at the TexelMap's size).
+UvQuality measureUvQuality(const BlockMesh& mesh, const TexelMap& texels, int uvSet, const UvClaims& claims);
+// The same, counting the claims itself.
 UvQuality measureUvQuality(const BlockMesh& mesh, const TexelMap& texels, int uvSet,
                            const UvQualityThresholds& thresholds = {});
 
