@@ -23,6 +23,7 @@ const char* malloc_conf = "thp:always,metadata_thp:always";
 #include "bake/runtime/errors.h"
 #include "bake/runtime/progress.h"
 #include "cli/commands.h"
+#include "cli/thread_pinning.h"
 #include "formats/file_util.h"
 
 namespace {
@@ -93,6 +94,7 @@ float parseDistance(const std::string& s) {
 void setThreads(int threads) {
   if (threads < 0) throw UsageError("--threads must be >= 0 (0 = all cores)");
   if (threads > 0) gThreads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(threads));
+  pinThreadsToCpus(threads);
 }
 
 }  // namespace aobake::cli
@@ -120,7 +122,7 @@ int main(int argc, char** argv) {
                "Bakes AO maps and AO grids for glTF building blocks and composites them into levels."};
   app.footer(std::string("\nRun 'aobake help COMMAND' or 'aobake COMMAND --help' for a command's options.\n") + kExitCodes);
   app.require_subcommand(1);
-  app.set_version_flag("--version", [] { return std::string("aobake " AOBAKE_VERSION "\nallocator: ") + allocatorDescription(); });
+  app.set_version_flag("--version", [] { return std::string("aobake " AOBAKE_VERSION "\nallocator: ") + allocatorDescription() + "\n" + cli::threadPinningDescription(); });
 
   std::vector<std::pair<CLI::App*, cli::Runner>> commands;
   auto add = [&](cli::Runner (*fn)(CLI::App&)) {

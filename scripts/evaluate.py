@@ -94,27 +94,13 @@ def time_to(rows, target):
     return None
 
 
-def pages_table(glb, common, quick, md):
-    """The command line's allocator on transparent huge pages against 4 KiB pages (README, "Which library does
-    what"): the same binary, with MALLOC_CONF=thp:never for the second, alternating, median of 3."""
-    version = subprocess.run([AOBAKE, "--version"], check=True, capture_output=True, text=True).stdout
-    if "transparent huge pages: always" not in version:
-        md.append("(The allocator's page sizes are not compared: this `aobake` runs on "
-                  f"{version.splitlines()[-1].removeprefix('allocator: ')}.)\n")
-        return
-    # A large block, where the fixed phases are most of a bake: the same heightfield with more triangles, 1 sample.
-    n = 500 if quick else 1000
-    large = os.path.join(os.path.dirname(glb), "heightfield_large.glb")
-    made = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "make_heightfield.py"), large, "--n", str(n)],
-                          check=True, capture_output=True, text=True).stdout
-    triangles = int(re.search(r"(\d+) triangles", made).group(1))
-    cases = [("heightfield, 256 samples", [glb, *common, "--samples", "256"]),
-             (f"{triangles:,}-triangle heightfield, 1 sample", [large, *common, "--samples", "1"]),
-             ("kit stairs.glb (defaults: 512 x 512, 256 samples, grid)", [os.path.join(ROOT, "samples", "kit", "stairs.glb")])]
+def alternate(glb, cases, variants, rounds=3):
+    """Runs each case under each variant's environment, alternating, `rounds` times: (case, variant) -> a list of
+    (whole-process seconds, page faults, fixed seconds = load + raster + BVH + write, trace seconds)."""
     runs = {}
-    for _ in range(3):
+    for _ in range(rounds):
         for label, args in cases:
-            for pages, env in (("2 MiB", {}), ("4 KiB", {"MALLOC_CONF": "thp:never"})):
+            for variant, env in variants:
                 d = os.path.join(os.path.dirname(glb), "pages")
                 before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_minflt
                 t0 = time.monotonic()
@@ -126,18 +112,66 @@ def pages_table(glb, common, quick, md):
                 with open(os.path.join(d, name + ".bake.json")) as f:
                     ph = json.load(f)["phases"]
                 fixed = sum(v for k, v in ph.items() if k in ("load", "raster", "bvh", "write"))
-                runs.setdefault((label, pages), []).append((wall, faults, fixed))
-    md.append("The command line's allocator (jemalloc on transparent huge pages) against the same binary on 4 KiB "
-              "pages (`MALLOC_CONF=thp:never`), median of 3 alternating runs. *Fixed seconds* is load + raster + BVH + "
-              "write from the report's phases.\n")
-    md.append("| bake | pages | seconds | page faults | fixed seconds |")
-    md.append("|---|---|---|---|---|")
+                runs.setdefault((label, variant), []).append((wall, faults, fixed, ph.get("trace", 0.0)))
+    return runs
+
+
+def alternation_table(md, caption, columns, cases, variants, runs):
+    """A table of alternate()'s medians: one row per case and variant; columns = [(title, index, format)]."""
+    md.append(caption + "\n")
+    md.append("| bake | " + " | ".join(c[0] for c in columns) + " |")
+    md.append("|---|" + "---|" * len(columns))
     for label, _ in cases:
-        for pages in ("2 MiB", "4 KiB"):
-            rs = runs[(label, pages)]
-            med = lambda i: sorted(r[i] for r in rs)[len(rs) // 2]
-            md.append(f"| {label} | {pages} | {med(0):.2f} | {med(1):,} | {med(2):.3f} |")
+        for variant, _ in variants:
+            rs = runs[(label, variant)]
+            cells = [variant] + [format(sorted(r[i] for r in rs)[len(rs) // 2], f) for _, i, f in columns[1:]]
+            md.append(f"| {label} | " + " | ".join(cells) + " |")
     md.append("")
+
+
+def pages_table(glb, common, quick, md):
+    """The command line's allocator on transparent huge pages against 4 KiB pages (README, "Which library does
+    what"): the same binary, with MALLOC_CONF=thp:never for the second, alternating, median of 3."""
+    version = subprocess.run([AOBAKE, "--version"], check=True, capture_output=True, text=True).stdout
+    if "transparent huge pages: always" not in version:
+        allocator = next((l for l in version.splitlines() if l.startswith("allocator: ")), "allocator: ?")
+        md.append("(The allocator's page sizes are not compared: this `aobake` runs on "
+                  f"{allocator.removeprefix('allocator: ')}.)\n")
+        return
+    # A large block, where the fixed phases are most of a bake: the same heightfield with more triangles, 1 sample.
+    n = 500 if quick else 1000
+    large = os.path.join(os.path.dirname(glb), "heightfield_large.glb")
+    made = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "make_heightfield.py"), large, "--n", str(n)],
+                          check=True, capture_output=True, text=True).stdout
+    triangles = int(re.search(r"(\d+) triangles", made).group(1))
+    cases = [("heightfield, 256 samples", [glb, *common, "--samples", "256"]),
+             (f"{triangles:,}-triangle heightfield, 1 sample", [large, *common, "--samples", "1"]),
+             ("kit stairs.glb (defaults: 512 x 512, 256 samples, grid)", [os.path.join(ROOT, "samples", "kit", "stairs.glb")])]
+    variants = [("2 MiB", {}), ("4 KiB", {"MALLOC_CONF": "thp:never"})]
+    runs = alternate(glb, cases, variants)
+    alternation_table(md, "The command line's allocator (jemalloc on transparent huge pages) against the same binary on "
+                      "4 KiB pages (`MALLOC_CONF=thp:never`), median of 3 alternating runs. *Fixed seconds* is load + "
+                      "raster + BVH + write from the report's phases.",
+                      [("pages", None, None), ("seconds", 0, ".2f"), ("page faults", 1, ","), ("fixed seconds", 2, ".3f")],
+                      cases, variants, runs)
+
+
+def pinning_table(glb, common, md):
+    """The command line's threads pinned one per CPU (cli/thread_pinning.h) against the same binary with
+    AOBAKE_PIN_THREADS=0, alternating, median of 5."""
+    version = subprocess.run([AOBAKE, "--version"], check=True, capture_output=True, text=True).stdout
+    line = next((l for l in version.splitlines() if l.startswith("threads ")), "threads: ?")
+    if "threads pinned" not in line:
+        md.append(f"(Pinned and free threads are not compared: this `aobake` says \"{line}\".)\n")
+        return
+    cases = [(f"heightfield, {n} samples", [glb, *common, "--samples", str(n)]) for n in (16, 256)]
+    cases.append(("kit stairs.glb (defaults)", [os.path.join(ROOT, "samples", "kit", "stairs.glb")]))
+    variants = [("pinned", {}), ("free (AOBAKE_PIN_THREADS=0)", {"AOBAKE_PIN_THREADS": "0"})]
+    runs = alternate(glb, cases, variants, rounds=5)
+    alternation_table(md, f"The command line's threads pinned one per CPU (`aobake --version`: \"{line}\") against the "
+                      "same binary with `AOBAKE_PIN_THREADS=0`, median of 5 alternating runs.",
+                      [("threads", None, None), ("seconds", 0, ".2f"), ("fixed seconds", 2, ".3f"), ("trace seconds", 3, ".3f")],
+                      cases, variants, runs)
 
 
 def heightfield_section(a, out, docs, md):
@@ -200,6 +234,7 @@ def heightfield_section(a, out, docs, md):
         md.append(f"Seconds per phase of the {fixed[-1]}-sample bake (`phases` in the report): "
                   + ", ".join(f"{k} {v:.3f}" for k, v in sorted(ph.items(), key=lambda kv: -kv[1])) + ".\n")
     pages_table(glb, common, a.quick, md)
+    pinning_table(glb, common, md)
     lines = []
     for tag, rows in (("this", ours), ("before", base or [])):
         for kind, label in (("--samples", "fixed samples"), ("--target-error", "--target-error")):

@@ -36,6 +36,7 @@ aobake_test(test_malformed)
 aobake_test(test_seams)
 aobake_test(test_runtime)
 aobake_test(test_farm)
+aobake_test(test_thread_pinning ${PROJECT_SOURCE_DIR}/cli/thread_pinning.cpp)
 
 # Benchmarks: print figures, not run by ctest.
 if(AOBAKE_BENCHMARKS)

@@ -1,6 +1,8 @@
 // `aobake tclip` and `aobake inspect` end to end.
 #include <gtest/gtest.h>
 
+#include <thread>
+
 #include <filesystem>
 #include <sstream>
 
@@ -81,6 +83,20 @@ TEST(CliVersion, NamesTheAllocatorTheProcessRunsOn) {
 #else
   EXPECT_NE(r.out.find("allocator: the default malloc (no allocator linked in)"), std::string::npos) << r.out;
 #endif
+}
+
+// --version says whether the threads are pinned (cli/thread_pinning.h): on one CPU, or when the
+// environment turns it off, they are not.
+TEST(CliVersion, SaysWhetherThreadsArePinned) {
+  RunResult one = runAobake("--version", "taskset -c 0");
+  ASSERT_EQ(one.code, 0) << one.err;
+  EXPECT_NE(one.out.find("\nthreads not pinned (one CPU)\n"), std::string::npos) << one.out;
+  RunResult off = runAobake("--version", "AOBAKE_PIN_THREADS=0");
+  EXPECT_NE(off.out.find("\nthreads not pinned (AOBAKE_PIN_THREADS=0)\n"), std::string::npos) << off.out;
+  if (std::thread::hardware_concurrency() >= 2) {
+    RunResult all = runAobake("--version", "AOBAKE_PIN_THREADS=1");
+    EXPECT_NE(all.out.find("\nthreads pinned to CPUs when they use all "), std::string::npos) << all.out;
+  }
 }
 
 TEST(CliInspect, ShowsGridsMapsAndReports) {
