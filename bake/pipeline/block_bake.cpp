@@ -292,12 +292,30 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
   std::optional<BlockMesh> moved;
   if (frame != glm::dvec3(0.0)) moved = meshInFrame(mesh, frame);
   const BlockMesh& local = moved ? *moved : mesh;
-  // The UV set's claims are counted (one thread, a loop over the triangles) while the texels are
-  // rasterized: the raster's binning is serial too, and the two overlap.
+  // The texels, the UV set's claims and the BVH are made at once: each begins with a serial loop over the
+  // triangles (the raster's binning, the claims, Embree's buffers and its build's first levels), and
+  // together they keep the cores busy (heightfield at 256 x 256: raster + BVH 48.8 -> 39.9 ms, median of
+  // 10). The report gives the raster's and the BVH's own seconds, which overlap. The map's rays without
+  // robust traversal, the grid's with it (ray_scene.cpp): two scenes when both are baked.
   TexelMap texels;
   UvClaims claims;
-  tbb::parallel_invoke([&] { texels = rasterizeTexels(local, ro); },
-                       [&] { claims = countUvClaims(local, ro.width, ro.height); });
+  std::unique_ptr<BlockScene> mapScene, gridScene;
+  double rasterSeconds = 0, bvhSeconds = 0;
+  auto secondsOf = [](const auto& fn) {
+    const auto start = std::chrono::steady_clock::now();
+    fn();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  tbb::parallel_invoke([&] { rasterSeconds = secondsOf([&] { texels = rasterizeTexels(local, ro); }); },
+                       [&] { claims = countUvClaims(local, ro.width, ro.height); },
+                       [&] {
+                         bvhSeconds = secondsOf([&] {
+                           mapScene = std::make_unique<BlockScene>(local, o.ignoreBackfaces, /*robust=*/false);
+                           if (o.grid) gridScene = std::make_unique<BlockScene>(mesh, o.ignoreBackfaces, /*robust=*/true);
+                         });
+                       });
+  const BlockScene& scene = *mapScene;
+  const auto checksStart = std::chrono::steady_clock::now();
   if (interruptFlag()) throw InterruptedError();
   const std::string uvName = "TEXCOORD_" + std::to_string(eff.uvSet);
   // A UV set made for colour (palette lookups, tiling atlases) cannot carry an AO map.
@@ -329,14 +347,11 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
              " (they occlude but get no texels)",
          warnings);
 
-  lap("raster");
+  lastLap = std::chrono::steady_clock::now();
+  phases["raster"] = rasterSeconds + std::chrono::duration<double>(lastLap - checksStart).count();
+  phases["bvh"] = bvhSeconds;
 
   // Rays.
-  // The map's rays without robust traversal, the grid's with it (ray_scene.cpp): two scenes when both are baked.
-  BlockScene scene(local, o.ignoreBackfaces, /*robust=*/false);
-  std::unique_ptr<BlockScene> gridScene;
-  if (o.grid) gridScene = std::make_unique<BlockScene>(mesh, o.ignoreBackfaces, /*robust=*/true);
-  lap("bvh");
   AoBakeOptions ao;
   ao.samples = o.samples;
   ao.targetError = o.targetError;
