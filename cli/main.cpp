@@ -16,6 +16,22 @@
 extern "C" {
 const char* malloc_conf = "thp:always,metadata_thp:always";
 }
+
+namespace {
+
+// jemalloc maps its memory in growing steps, and a range of 2 MiB that one small early allocation has
+// touched is then faulted in 4 KiB pages for good: a bake's arrays of one or a few MiB (the decoded mesh,
+// the texels, the maps) mostly landed in such ranges. 64 MiB of 2 MiB-aligned blocks, allocated and freed
+// untouched before anything else, give jemalloc one large range to hand out from, whose 2 MiB pieces
+// are faulted whole (the heightfield at 256 x 256, 16 samples: 1,160 page faults -> 650, 0.178 -> 0.171 s;
+// kit stairs.glb 2,797 -> 1,485). Address space only: nothing is touched.
+void reserveHugePageRanges() {
+  void* blocks[16];
+  for (void*& b : blocks) b = aligned_alloc(size_t(2) << 20, size_t(4) << 20);
+  for (void* b : blocks) std::free(b);
+}
+
+}  // namespace
 #endif
 
 #include <tbb/global_control.h>
@@ -100,6 +116,9 @@ void setThreads(int threads) {
 }  // namespace aobake::cli
 
 int main(int argc, char** argv) {
+#ifdef AOBAKE_WITH_JEMALLOC
+  reserveHugePageRanges();
+#endif
   using namespace aobake;
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
