@@ -22,6 +22,7 @@ import platform
 import re
 import resource
 import shutil
+import statistics
 import subprocess
 import sys
 import time
@@ -190,38 +191,47 @@ def heightfield_section(a, out, docs, md):
     triangles = rep[0]["mesh"]["triangles"]
     truth_est = rep[0]["ao"]["rmsError"]
     truth = os.path.join(truth_dir, "heightfield.ao.exr")
-    fixed = [16, 64, 256] if a.quick else [16, 32, 64, 128, 256, 512, 1024]
+    # 192 as well: the time to RMS 0.01 is interpolated between the runs around it, and RMS 0.01 lies between
+    # 192 and 256 samples here (a bracket of 128 to 256 put it too low for both builds).
+    fixed = [16, 64, 256] if a.quick else [16, 32, 64, 128, 192, 256, 512, 1024]
     targets = [0.02, 0.01] if a.quick else [0.04, 0.02, 0.01, 0.005]
+    builds = [(AOBAKE, "this")] + ([(baseline_binary(a.baseline, out), "base")] if a.baseline else [])
+    settings = [["--samples", str(n)] for n in fixed] + [["--target-error", str(e)] for e in targets]
 
-    def series(exe, tag, with_targets):
-        rows = []
-        settings = [["--samples", str(n)] for n in fixed] + ([["--target-error", str(e)] for e in targets] if with_targets else [])
-        for st in settings:
+    def repeats(st):
+        """The quick settings run 3 times (the median is kept): a single run of a fraction of a second is noisy."""
+        return 3 if (st[0] == "--samples" and int(st[1]) <= 256) or (st[0] == "--target-error" and float(st[1]) >= 0.02) else 1
+
+    # The builds' runs alternate, setting by setting, so that a change in the machine's speed during the
+    # evaluation reaches both alike.
+    rows = {tag: [] for _, tag in builds}
+    for st in settings:
+        walls = {tag: [] for _, tag in builds}
+        for _ in range(repeats(st)):
+            for exe, tag in builds:
+                d = os.path.join(hdir, tag + "".join(st).replace("--", "-"))
+                shutil.rmtree(d, ignore_errors=True)
+                t0 = time.monotonic()
+                subprocess.run([exe, "bake", glb, "-o", d, "-q", "--force", "--max-samples", "16384", *common, *st],
+                               check=True, capture_output=True)
+                walls[tag].append(time.monotonic() - t0)
+        for _, tag in builds:
             d = os.path.join(hdir, tag + "".join(st).replace("--", "-"))
-            shutil.rmtree(d, ignore_errors=True)
-            t0 = time.monotonic()
-            subprocess.run([exe, "bake", glb, "-o", d, "-q", "--force", "--max-samples", "16384", *common, *st], check=True,
-                           capture_output=True)
-            wall = time.monotonic() - t0
             with open(os.path.join(d, "heightfield.bake.json")) as f:
                 r = json.load(f)
             c = compare(os.path.join(d, "heightfield.ao.exr"), truth)
-            rows.append({"setting": " ".join(st), "kind": st[0], "wall": wall, "rays": r["ao"]["raysCast"],
-                         "trace": r["ao"]["seconds"], "rms": c["rms"], "est": r["ao"]["rmsError"],
-                         "phases": r.get("phases", {})})
-        return rows
-
-    ours = series(AOBAKE, "this", True)
-    base = None
-    if a.baseline:
-        exe = baseline_binary(a.baseline, out)
-        base = series(exe, "base", True)
+            rows[tag].append({"setting": " ".join(st), "kind": st[0], "wall": statistics.median(walls[tag]),
+                              "rays": r["ao"]["raysCast"], "trace": r["ao"]["seconds"], "rms": c["rms"],
+                              "est": r["ao"]["rmsError"], "phases": r.get("phases", {})})
+    ours = rows["this"]
+    base = rows.get("base")
     md.append(f"### Error against whole-process seconds, {triangles:,}-triangle block\n")
     md.append(f"The benchmark heightfield (`scripts/make_heightfield.py`, {triangles:,} triangles, UV = (u, v)) at {res} x {res}, "
               f"D = 0.5, against a {truthN}-sample bake with another seed (its estimated RMS: {truth_est:.5f}). *Seconds* is "
-              "the whole `aobake bake` process (load, raster, BVH, trace, gutter, writing the maps)."
+              "the whole `aobake bake` process (load, raster, BVH, trace, gutter, writing the maps); the settings up to 256 "
+              "samples or `--target-error 0.02` are run 3 times and give the median."
               + (f" *Before* is the same command built from commit `{a.baseline}` (before the issue on speed and the "
-                 "error estimate), run in this same evaluation." if base else "") + "\n")
+                 "error estimate), run in this same evaluation, its runs alternating with this build's." if base else "") + "\n")
     md.append("| build | setting | rays | seconds | trace seconds | RMS error | estimated RMS | estimated / measured |")
     md.append("|---|---|---|---|---|---|---|---|")
     for tag, rows in (("this", ours), ("before", base or [])):
