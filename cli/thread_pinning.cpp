@@ -8,7 +8,6 @@
 #include <memory>
 #include <vector>
 
-#include <tbb/global_control.h>
 #include <tbb/task_arena.h>
 #include <tbb/task_scheduler_observer.h>
 
