@@ -5,7 +5,6 @@
 
 #include <cstdlib>
 #include <cstring>
-#include <memory>
 #include <vector>
 
 #include <tbb/task_arena.h>
@@ -39,7 +38,6 @@ bool disabledByEnvironment() {
 class Pinning : public tbb::task_scheduler_observer {
  public:
   explicit Pinning(std::vector<int> cpus) : cpus_(std::move(cpus)) { observe(true); }
-  ~Pinning() override { observe(false); }
   void on_scheduler_entry(bool) override {
     const int slot = tbb::this_task_arena::current_thread_index();
     if (slot < 0) return;
@@ -53,16 +51,19 @@ class Pinning : public tbb::task_scheduler_observer {
   std::vector<int> cpus_;
 };
 
-std::unique_ptr<Pinning> gPinning;
+// Made once and kept for the life of the process, never destroyed: TBB frees an observer's record only
+// after every thread has left it, which at exit may be never (LeakSanitizer reported it once the
+// observer was destroyed with the process's statics).
+Pinning* gPinning = nullptr;
 
 }  // namespace
 
 bool pinThreadsToCpus(int threads) {
-  if (gPinning || disabledByEnvironment()) return bool(gPinning);
+  if (gPinning || disabledByEnvironment()) return gPinning != nullptr;
   const std::vector<int>& cpus = allowedCpus();
   const int n = threads > 0 ? threads : tbb::this_task_arena::max_concurrency();
   if (cpus.size() < 2 || size_t(n) != cpus.size()) return false;
-  gPinning = std::make_unique<Pinning>(cpus);
+  gPinning = new Pinning(cpus);
   return true;
 }
 
