@@ -285,6 +285,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
   TexelRasterOptions ro;
   ro.width = ro.height = o.resolution;
   ro.supersample = o.supersample;
+  const auto rasterStart = lastLap;
   if (progress && !progress("texels", 0.0)) throw InterruptedError();
   // The map's texels and rays in a frame near the block (ray_scene.h, rayFrameOrigin); its position map
   // goes back to block space.
@@ -306,6 +307,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
     fn();
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
+  const auto invokeStart = std::chrono::steady_clock::now();
   tbb::parallel_invoke([&] { rasterSeconds = secondsOf([&] { texels = rasterizeTexels(local, ro); }); },
                        [&] { claims = countUvClaims(local, ro.width, ro.height); },
                        [&] {
@@ -348,7 +350,10 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
          warnings);
 
   lastLap = std::chrono::steady_clock::now();
-  phases["raster"] = rasterSeconds + std::chrono::duration<double>(lastLap - checksStart).count();
+  // The raster's phase also holds what came before the three tasks (moving the mesh into the ray frame)
+  // and the UV checks after them.
+  phases["raster"] = std::chrono::duration<double>(invokeStart - rasterStart).count() + rasterSeconds +
+                     std::chrono::duration<double>(lastLap - checksStart).count();
   phases["bvh"] = bvhSeconds;
 
   // Rays.
