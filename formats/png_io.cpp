@@ -41,10 +41,6 @@ std::vector<T> readImage(const fs::path& file, uint32_t format, int& w, int& h) 
   return px;
 }
 
-}  // namespace
-
-namespace {
-
 // libpng's full API for the AO map, whose compression the simplified one cannot set: the Paeth filter and
 // zlib's run-length strategy write a heightfield's noisy map in about 2.7 ms against 13 ms for the
 // simplified API's defaults (adaptive filters, zlib level 6) at about the same size (79 KB against 77 KB),
