@@ -26,11 +26,12 @@ uint32_t sobol1ByDirectionNumbers(uint32_t i) {
   return r;
 }
 
-// Burley's listing: shuffle the index, then scramble each dimension, every scramble between reversals.
+// Burley's listing with the index XORed instead of shuffled: shift the index, then scramble each
+// dimension, every scramble between reversals.
 glm::vec2 sobol2DByDefinition(uint32_t i, uint32_t seed) {
-  const uint32_t idx = nestedUniformScramble(i, hashCombine(seed, 0x2545F491u));
-  const uint32_t x = nestedUniformScramble(reverseBits(idx), hashCombine(seed, 0x6A09E667u));
-  const uint32_t y = nestedUniformScramble(sobol1ByDirectionNumbers(idx), hashCombine(seed, 0xBB67AE85u));
+  const uint32_t idx = i ^ uint32_t(mix64(seed));
+  const uint32_t x = nestedUniformScramble(reverseBits(idx), uint32_t(mix64((uint64_t(1) << 32) | seed)));
+  const uint32_t y = nestedUniformScramble(sobol1ByDirectionNumbers(idx), uint32_t(mix64((uint64_t(2) << 32) | seed)));
   return glm::vec2(float(x >> 8) * 0x1p-24f, float(y >> 8) * 0x1p-24f);
 }
 
@@ -54,6 +55,24 @@ TEST(Sampler, ScrambledPointsMatchTheirDefinition) {
       ASSERT_EQ(a.x, b.x) << seed << " " << i;
       ASSERT_EQ(a.y, b.y) << seed << " " << i;
     }
+}
+
+// Over the texels' seeds, each point of a sequence is uniform in the square (the scramble is a random
+// permutation in distribution): a chi-square test on 16 x 16 cells, 255 degrees of freedom (mean 255,
+// standard deviation 22.6; the bound is 9 of those above). Point 0 with the three seeds derived by
+// Burley's hash_combine instead of independent hashes gives 1.3e7.
+TEST(Sampler, EveryPointIsUniformOverTheSeeds) {
+  for (uint32_t i : {0u, 1u, 2u, 3u, 100u, 65535u}) {
+    std::vector<double> cells(256, 0.0);
+    const int n = 1 << 18;
+    for (int t = 0; t < n; ++t) {
+      const glm::vec2 p = sobol2D(i, aoTexelSeed(size_t(t), 0));
+      cells[size_t(p.x * 16.0f) * 16 + size_t(p.y * 16.0f)] += 1;
+    }
+    double chi2 = 0;
+    for (double c : cells) chi2 += (c - n / 256.0) * (c - n / 256.0) / (n / 256.0);
+    EXPECT_LT(chi2, 255 + 9 * 22.6) << "point " << i;
+  }
 }
 
 // The first 2^m points of any scrambled sequence are a (0, m, 2)-net: every elementary interval of area

@@ -1,6 +1,15 @@
-// Low-discrepancy sampling for the bakes: Owen-scrambled, shuffled 2D Sobol points (Burley 2020,
-// "Practical Hash-based Owen Scrambling", JCGT 9(4)), mapped to the cosine-weighted hemisphere
-// (map bake, DESIGN.md 3.2) or the uniform sphere (grids, DESIGN.md 3.4).
+// Low-discrepancy sampling for the bakes: Owen-scrambled 2D Sobol points (the hash-based nested uniform
+// scramble of Burley 2020, "Practical Hash-based Owen Scrambling", JCGT 9(4)), mapped to the
+// cosine-weighted hemisphere (map bake, DESIGN.md 3.2) or the uniform sphere (grids, DESIGN.md 3.4).
+// Burley shuffles the index with a nested scramble of it too; here the index is XORed with a random
+// number instead. Either puts a sequence's first 2^m points in one random aligned block of 2^m Sobol
+// points (a net), and the XOR is a digital shift of both dimensions, which the scramble after it
+// absorbs; what it adds is that the hash's seeds never meet index 0 unshifted (the hash maps 0 to a
+// value close to a plain function of its seed). It costs one XOR where the shuffle cost a hash and two
+// bit reversals: the directions cost 40 % fewer integer operations, the heightfield's trace 1.6 % less.
+// The three seeds of a sequence are independent hashes (mix64) of its seed; the weak hash_combine of
+// Burley's listing is enough behind his shuffle, but with a plain XOR it leaves point 0's coordinates
+// correlated (chi-square 1.3e7 on 256 cells for 255 degrees of freedom; 251 with mix64).
 //
 // Every texel or grid point derives its own seed from a hash of (its index, the user's seed), never
 // from the thread that happens to run it, so bakes are bit-identical for any thread count. A point's
@@ -35,10 +44,6 @@ inline uint32_t seedFor(uint64_t pointIndex, uint64_t userSeed, uint64_t stream)
   return uint32_t(mix64(mix64(pointIndex ^ (stream << 48)) ^ mix64(userSeed + 0x51ED270Bu)));
 }
 
-inline uint32_t hashCombine(uint32_t seed, uint32_t v) {
-  return seed ^ (v + 0x9e3779b9u + (seed << 6) + (seed >> 2));
-}
-
 // Burley's improved Laine-Karras permutation, operating on bit-reversed values.
 inline uint32_t laineKarras(uint32_t x, uint32_t seed) {
   x ^= x * 0x3d20adeau;
@@ -67,12 +72,15 @@ inline uint32_t supersetParity(uint32_t i) {
   return i ^ (i >> 16);
 }
 
-// Sample i in [0,1)^2 of the sequence with this seed: the index shuffled by a nested uniform scramble,
-// each dimension's point scrambled likewise (with the bit reversals that cancel left out).
+// Sample i in [0,1)^2 of the sequence with this seed: the index XORed with a random number, then each
+// dimension's point scrambled by a nested uniform scramble (with the bit reversals that cancel left
+// out). The seeds' hashes do not depend on i: a loop over a sequence computes them once.
+inline uint32_t sobolSeed(uint32_t seed, uint32_t k) { return uint32_t(mix64((uint64_t(k) << 32) | seed)); }
+
 inline glm::vec2 sobol2D(uint32_t i, uint32_t seed) {
-  const uint32_t idx = nestedUniformScramble(i, hashCombine(seed, 0x2545F491u));
-  uint32_t x = reverseBits(laineKarras(idx, hashCombine(seed, 0x6A09E667u)));  // scramble(van der Corput(idx))
-  uint32_t y = reverseBits(laineKarras(supersetParity(idx), hashCombine(seed, 0xBB67AE85u)));  // scramble(second dimension(idx))
+  const uint32_t idx = i ^ sobolSeed(seed, 0);
+  uint32_t x = reverseBits(laineKarras(idx, sobolSeed(seed, 1)));                  // scramble(van der Corput(idx))
+  uint32_t y = reverseBits(laineKarras(supersetParity(idx), sobolSeed(seed, 2)));  // scramble(second dimension(idx))
   // 24 bits so the float is exact and strictly below 1; converted as int32 (the same value), which the
   // vector units convert directly where unsigned would not (direction_batch.cpp).
   return glm::vec2(float(int32_t(x >> 8)) * 0x1p-24f, float(int32_t(y >> 8)) * 0x1p-24f);
