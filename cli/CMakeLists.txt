@@ -1,4 +1,4 @@
-add_executable(aobake main.cpp terminal.cpp cmd_bake.cpp cmd_inspect.cpp cmd_tclip.cpp cmd_assemble.cpp cmd_reference.cpp cmd_compare.cpp cmd_unwrap.cpp cmd_preview.cpp thread_pinning.cpp)
+add_executable(aobake main.cpp terminal.cpp cmd_bake.cpp cmd_inspect.cpp cmd_tclip.cpp cmd_assemble.cpp cmd_reference.cpp cmd_compare.cpp cmd_unwrap.cpp cmd_preview.cpp thread_pinning.cpp exr_deflate.cpp)
 include(GNUInstallDirs)
 
 # The command line allocates with jemalloc on transparent huge pages (its configuration is compiled in,
@@ -15,6 +15,22 @@ if(AOBAKE_JEMALLOC AND NOT AOBAKE_SANITIZE AND NOT AOBAKE_FUZZ)
     set(AOBAKE_WITH_JEMALLOC ON PARENT_SCOPE)
   else()
     message(STATUS "jemalloc not found (libjemalloc-dev): the command line uses the C library's allocator")
+  endif()
+endif()
+
+# OpenEXR's zlib calls (compress2, uncompress) answered by libdeflate (cli/exr_deflate.h): the maps are
+# written in less time. Optional: without Debian's libdeflate-dev the command line keeps zlib.
+option(AOBAKE_LIBDEFLATE "The command line deflates EXR blocks with libdeflate (Debian's libdeflate-dev)" ON)
+set(AOBAKE_WITH_LIBDEFLATE OFF PARENT_SCOPE)
+if(AOBAKE_LIBDEFLATE)
+  pkg_check_modules(LIBDEFLATE IMPORTED_TARGET GLOBAL libdeflate)
+  if(LIBDEFLATE_FOUND)
+    find_package(ZLIB REQUIRED)
+    target_link_libraries(aobake PRIVATE PkgConfig::LIBDEFLATE ZLIB::ZLIB)
+    target_compile_definitions(aobake PRIVATE AOBAKE_WITH_LIBDEFLATE)
+    set(AOBAKE_WITH_LIBDEFLATE ON PARENT_SCOPE)
+  else()
+    message(STATUS "libdeflate not found (libdeflate-dev): EXR blocks are deflated by zlib")
   endif()
 endif()
 

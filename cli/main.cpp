@@ -39,6 +39,7 @@ void reserveHugePageRanges() {
 #include "bake/runtime/errors.h"
 #include "bake/runtime/progress.h"
 #include "cli/commands.h"
+#include "cli/exr_deflate.h"
 #include "cli/thread_pinning.h"
 #include "formats/file_util.h"
 
@@ -141,7 +142,10 @@ int main(int argc, char** argv) {
                "Bakes AO maps and AO grids for glTF building blocks and composites them into levels."};
   app.footer(std::string("\nRun 'aobake help COMMAND' or 'aobake COMMAND --help' for a command's options.\n") + kExitCodes);
   app.require_subcommand(1);
-  app.set_version_flag("--version", [] { return std::string("aobake " AOBAKE_VERSION "\nallocator: ") + allocatorDescription() + "\n" + cli::threadPinningDescription(); });
+  app.set_version_flag("--version", [] {
+    return std::string("aobake " AOBAKE_VERSION "\nallocator: ") + allocatorDescription() + "\n" + cli::threadPinningDescription() +
+           "\nEXR deflate: " + cli::exrDeflateDescription();
+  });
 
   std::vector<std::pair<CLI::App*, cli::Runner>> commands;
   auto add = [&](cli::Runner (*fn)(CLI::App&)) {

@@ -11,7 +11,7 @@ source scripts/asan_build.sh
 configure_asan_build sanitize
 UNIT=(test_tclip test_texel_raster test_map_bake test_gltf_reader test_grid test_assembly test_reference
       test_stiff_cases test_samples test_unwrap test_level_gltf test_malformed test_seams
-      test_cli_bake test_cli_tools test_interrupt test_preview test_runtime test_thread_pinning)
+      test_cli_bake test_cli_tools test_interrupt test_preview test_runtime test_thread_pinning test_exr_deflate)
 cmake --build build-asan -j"$(nproc)" --target aobake "${UNIT[@]}"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # The test executables, one per core at a time; a failing one prints its log.

@@ -9,7 +9,7 @@ PACKAGES=(
   cmake ninja-build g++ pkg-config python3
   libembree-dev libtbb-dev libopenmesh-dev openimageio-tools libopenexr-dev
   libtinygltf-dev libstb-dev libglm-dev libcli11-dev nlohmann-json3-dev libxxhash-dev
-  libpng-dev libjemalloc-dev libgtest-dev libbenchmark-dev
+  libpng-dev libjemalloc-dev libdeflate-dev libgtest-dev libbenchmark-dev
   libcgal-dev libeigen3-dev
 )
 source scripts/apt_packages.sh

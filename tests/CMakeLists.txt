@@ -11,7 +11,8 @@ function(aobake_test name)
     AOBAKE_SHARED_DIR="${AOBAKE_SHARED_DIR}"
     AOBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     AOBAKE_BINARY="$<TARGET_FILE:aobake>"
-    $<$<BOOL:${AOBAKE_WITH_JEMALLOC}>:AOBAKE_WITH_JEMALLOC>)
+    $<$<BOOL:${AOBAKE_WITH_JEMALLOC}>:AOBAKE_WITH_JEMALLOC>
+    $<$<BOOL:${AOBAKE_WITH_LIBDEFLATE}>:AOBAKE_WITH_LIBDEFLATE>)
   add_dependencies(${name} aobake)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
@@ -37,6 +38,12 @@ aobake_test(test_seams)
 aobake_test(test_runtime)
 aobake_test(test_farm)
 aobake_test(test_thread_pinning ${PROJECT_SOURCE_DIR}/cli/thread_pinning.cpp)
+# The command line's zlib functions, linked in as into the command line (cli/exr_deflate.h).
+aobake_test(test_exr_deflate ${PROJECT_SOURCE_DIR}/cli/exr_deflate.cpp)
+if(AOBAKE_WITH_LIBDEFLATE)
+  find_package(ZLIB REQUIRED)
+  target_link_libraries(test_exr_deflate PRIVATE PkgConfig::LIBDEFLATE ZLIB::ZLIB)
+endif()
 
 # Benchmarks: print figures, not run by ctest.
 if(AOBAKE_BENCHMARKS)

@@ -99,6 +99,19 @@ TEST(CliVersion, SaysWhetherThreadsArePinned) {
   }
 }
 
+// --version names what deflates the EXR blocks (cli/exr_deflate.h): a build with libdeflate must have
+// the process's compress2 be its own, which OpenEXR's calls then reach.
+TEST(CliVersion, NamesTheExrDeflater) {
+  RunResult r = runAobake("--version");
+  ASSERT_EQ(r.code, 0) << r.err;
+#ifdef AOBAKE_WITH_LIBDEFLATE
+  EXPECT_NE(r.out.find("\nEXR deflate: libdeflate 1."), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("zlib"), std::string::npos) << r.out;
+#else
+  EXPECT_NE(r.out.find("\nEXR deflate: zlib (built without libdeflate)"), std::string::npos) << r.out;
+#endif
+}
+
 TEST(CliInspect, ShowsGridsMapsAndReports) {
   fs::path d = scratchDir("cli-inspect");
   BlockMesh m;

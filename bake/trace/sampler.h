@@ -6,7 +6,9 @@
 // points (a net), and the XOR is a digital shift of both dimensions, which the scramble after it
 // absorbs; what it adds is that the hash's seeds never meet index 0 unshifted (the hash maps 0 to a
 // value close to a plain function of its seed). It costs one XOR where the shuffle cost a hash and two
-// bit reversals: the directions cost 40 % fewer integer operations, the heightfield's trace 1.6 % less.
+// bit reversals: a direction takes 2.75 ns instead of 3.42 (one core, in batches of 188), and the
+// heightfield's trace at 192 samples is 0.6 % shorter (median of 9), with the same RMS error (0.010370
+// against 0.010379, mean of 8 seeds, standard error 0.000015).
 // The three seeds of a sequence are independent hashes (mix64) of its seed; the weak hash_combine of
 // Burley's listing is enough behind his shuffle, but with a plain XOR it leaves point 0's coordinates
 // correlated (chi-square 1.3e7 on 256 cells for 255 degrees of freedom; 251 with mix64).
