@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <set>
 #include <vector>
 #include <utility>
@@ -73,6 +74,30 @@ TEST(Sampler, EveryPointIsUniformOverTheSeeds) {
     for (double c : cells) chi2 += (c - n / 256.0) * (c - n / 256.0) / (n / 256.0);
     EXPECT_LT(chi2, 255 + 9 * 22.6) << "point " << i;
   }
+}
+
+// Map-bake directions are not renormalized (ao_bake.h): over shading normals up to 80 degrees from the
+// geometric one, reflected directions included, their length stays within a few float roundings of 1.
+TEST(Sampler, AoDirectionsAreUnitWithoutRenormalizing) {
+  uint64_t z = 11;
+  auto uniform = [&z] { return float(uint32_t((z = mix64(z)) >> 40)) * 0x1p-24f; };
+  double worst = 0;
+  for (int k = 0; k < 400; ++k) {
+    TexelSample s;
+    const float a = uniform() * 6.2831853f, b = uniform() * 1.4f, c = uniform() * 6.2831853f, e = std::acos(1.0f - 2.0f * uniform());
+    s.ng = glm::vec3(std::sin(e) * std::cos(c), std::cos(e), std::sin(e) * std::sin(c));
+    glm::vec3 t, u;
+    orthonormalBasis(s.ng, t, u);
+    s.n = glm::normalize(s.ng * std::cos(b) + (t * std::cos(a) + u * std::sin(a)) * std::sin(b));
+    const AoRayFrame f = aoRayFrame(s);
+    for (uint32_t i = 0; i < 256; ++i) {
+      const glm::vec3 d = aoRayDirection(f, i, uint32_t(k));
+      worst = std::max(worst, std::fabs(std::sqrt(double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z) - 1.0));
+      ASSERT_GE(glm::dot(d, s.ng), 0.0f);
+    }
+  }
+  std::printf("largest |length - 1| %.3g\n", worst);
+  EXPECT_LT(worst, 1e-6);
 }
 
 // The first 2^m points of any scrambled sequence are a (0, m, 2)-net: every elementary interval of area

@@ -90,13 +90,16 @@ inline AoRayFrame aoRayFrame(const TexelSample& s) {
 }
 
 // Ray direction for sample i of a texel sample point: cosine-weighted about n, reflected above the
-// geometric plane if below it.
+// geometric plane if below it. Unit length to a few float roundings, not renormalized: l is a unit
+// vector, (t, b, n) an orthonormal basis of unit n and the reflection about unit ng keeps lengths, so a
+// hit distance is off by a few 1e-7 of itself (Embree needs no unit direction); the division and square
+// root of a normalization were a tenth of a direction's cost (2.75 -> 2.44 ns).
 inline glm::vec3 aoRayDirection(const AoRayFrame& f, uint32_t i, uint32_t seed) {
   glm::vec3 l = cosineHemisphere(sobol2D(i, seed));
   glm::vec3 d = f.t * l.x + f.b * l.y + f.n * l.z;
   const float dn = glm::dot(d, f.ng);
   d -= (dn <= 0.0f ? 2.0f * dn : 0.0f) * f.ng;  // discard nothing: reflect into the upper half-space
-  return glm::normalize(d);
+  return d;
 }
 
 inline glm::vec3 aoRayDirection(const TexelSample& s, uint32_t i, uint32_t seed) {
