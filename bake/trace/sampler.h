@@ -97,19 +97,23 @@ inline void orthonormalBasis(const glm::vec3& n, glm::vec3& t, glm::vec3& b) {
   b = glm::vec3(c, sign + n.y * n.y * a, -n.y);
 }
 
-// sin and cos of 2 pi v for v in [0, 1): v's octant, then Taylor polynomials on [0, pi/4] (truncation
-// below 2e-11, a few float roundings), the octant's swap and signs as selects. Plain float multiplies
-// and adds in a fixed order, so a scalar call and a vectorized loop (direction_batch.h) give the same bits.
+// sin and cos of t in [0, pi/4]: Taylor polynomials (truncation below 2e-11, a few float roundings).
+inline void sinCosToQuarterPi(float t, float& sn, float& cs) {
+  const float t2 = t * t;
+  sn = t * (1.0f + t2 * (-1.0f / 6.0f + t2 * (1.0f / 120.0f + t2 * (-1.0f / 5040.0f + t2 * (1.0f / 362880.0f)))));
+  cs = 1.0f + t2 * (-0.5f + t2 * (1.0f / 24.0f + t2 * (-1.0f / 720.0f + t2 * (1.0f / 40320.0f + t2 * (-1.0f / 3628800.0f)))));
+}
+
+// sin and cos of 2 pi v for v in [0, 1): v's octant, then the polynomials on [0, pi/4], the octant's swap
+// and signs as selects. Plain float multiplies and adds in a fixed order, so a scalar call and a
+// vectorized loop (direction_batch.h) give the same bits.
 inline void sinCos2Pi(float v, float& s, float& c) {
   const float v8 = v * 8.0f;
   const int o = int(v8);          // 0..7: v8 <= 8 - 2^-21
   const float f = v8 - float(o);  // exact
   const float g = (o & 1) ? 1.0f - f : f;
-  const float t = g * 0.785398163397448309616f;
-  const float t2 = t * t;
-  const float sn = t * (1.0f + t2 * (-1.0f / 6.0f + t2 * (1.0f / 120.0f + t2 * (-1.0f / 5040.0f + t2 * (1.0f / 362880.0f)))));
-  const float cs =
-      1.0f + t2 * (-0.5f + t2 * (1.0f / 24.0f + t2 * (-1.0f / 720.0f + t2 * (1.0f / 40320.0f + t2 * (-1.0f / 3628800.0f)))));
+  float sn, cs;
+  sinCosToQuarterPi(g * 0.785398163397448309616f, sn, cs);
   // Octant o covers [o, o + 1) pi/4: o = 1, 2, 5, 6 swap sin and cos; cos < 0 for o = 2..5, sin < 0 for o = 4..7.
   const bool swap = ((o + 1) & 2) != 0;
   const float x = swap ? sn : cs, y = swap ? cs : sn;
@@ -117,11 +121,24 @@ inline void sinCos2Pi(float v, float& s, float& c) {
   s = o >= 4 ? -y : y;
 }
 
-// Cosine-weighted direction about +Z (Malley's method): pdf = cos(theta)/pi.
+// Cosine-weighted direction about +Z (Malley's method: a uniform point of the unit disk, lifted to the
+// hemisphere): pdf = cos(theta)/pi. The disk point is Shirley and Chiu's concentric map of the square
+// (1997), which keeps the square's strata compact where the polar map (r = sqrt(u), angle 2 pi v) draws
+// them into long thin wedges. The RMS error against a high-sample bake, means of 6 to 8 seeds: stairs.glb
+// at 128 x 128, D = 1: 0.02336 against 0.02997 at 16 samples, 0.00926 against 0.01048 at 64, 0.00340
+// against 0.00367 at 256; the heightfield at 256 x 256, 192 samples: 0.010317 against 0.010370. Written
+// per octant of the square it needs one division and one square root where the polar map needs two
+// square roots: a direction costs the same (2.49 against 2.48 ns).
 inline glm::vec3 cosineHemisphere(glm::vec2 u) {
-  float r = std::sqrt(u.x), s, c;
-  sinCos2Pi(u.y, s, c);
-  return glm::vec3(r * c, r * s, std::sqrt(std::max(0.0f, 1.0f - u.x)));
+  const float a = 2.0f * u.x - 1.0f, b = 2.0f * u.y - 1.0f;  // exact: u is a multiple of 2^-24
+  const float A = std::fabs(a), B = std::fabs(b);
+  const float r = std::max(A, B), m = std::min(A, B);
+  // The disk point's angle from the square's nearer axis, pi/4 (m / r) (0 at the centre).
+  float sn, cs;
+  sinCosToQuarterPi(0.785398163397448309616f * (m / (r > 0.0f ? r : 1.0f)), sn, cs);
+  const bool xMajor = A >= B;
+  const float x = std::copysign(r * (xMajor ? cs : sn), a), y = std::copysign(r * (xMajor ? sn : cs), b);
+  return glm::vec3(x, y, std::sqrt(std::max(0.0f, 1.0f - r * r)));
 }
 
 // Uniform direction on the unit sphere: pdf = 1/(4 pi).
