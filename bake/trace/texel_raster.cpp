@@ -213,11 +213,13 @@ TexelMap rasterizeTexels(const BlockMesh& mesh, const TexelRasterOptions& opt) {
           size_t li = size_t(y - Y0) * tw + (x - X0);
           TexelRecord& rec = texel[li];
           rec.touched = true;
-          double d2;
           const glm::dvec2 centre(x + 0.5, y + 0.5);
           const glm::dvec3 wc = barycentric(tr, centre);
-          glm::dvec3 wn = nearestOnTriangle(tr, centre, wc, d2);
-          if (d2 < rec.dist2) rec.dist2 = d2, rec.tri = ti, rec.w = glm::vec3(wn);
+          if (rec.dist2 > 0) {  // once a triangle holds the centre (distance 0), no later one replaces it
+            double d2;
+            glm::dvec3 wn = nearestOnTriangle(tr, centre, wc, d2);
+            if (d2 < rec.dist2) rec.dist2 = d2, rec.tri = ti, rec.w = glm::vec3(wn);
+          }
           for (int sy = 0; sy < K; ++sy)
             for (int sx = 0; sx < K; ++sx) {
               glm::dvec2 q(x + (sx + 0.5) / K, y + (sy + 0.5) / K);
