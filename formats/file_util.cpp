@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <new>
 
 #include <xxhash.h>
 
@@ -67,18 +68,29 @@ bool isInsideFolder(const fs::path& dir, const fs::path& p) {
 
 std::string hashBytes(const void* data, size_t size) { return hex128(XXH3_128bits(data, size)); }
 
+FilesHasher::FilesHasher() : state_(XXH3_createState()) {
+  if (!state_) throw std::bad_alloc();
+  XXH3_128bits_reset(static_cast<XXH3_state_t*>(state_));
+}
+
+FilesHasher::~FilesHasher() { XXH3_freeState(static_cast<XXH3_state_t*>(state_)); }
+
+void FilesHasher::addFile(const void* data, size_t size) {
+  auto* st = static_cast<XXH3_state_t*>(state_);
+  const uint64_t n = size;
+  XXH3_128bits_update(st, &n, sizeof n);
+  XXH3_128bits_update(st, data, size);
+}
+
+std::string FilesHasher::digest() const { return hex128(XXH3_128bits_digest(static_cast<XXH3_state_t*>(state_))); }
+
 std::string hashFiles(const std::vector<fs::path>& files) {
-  XXH3_state_t* st = XXH3_createState();
-  XXH3_128bits_reset(st);
+  FilesHasher h;
   for (const auto& f : files) {
-    std::vector<uint8_t> b = readFileBytes(f);
-    uint64_t n = b.size();
-    XXH3_128bits_update(st, &n, sizeof n);
-    XXH3_128bits_update(st, b.data(), b.size());
+    const std::vector<uint8_t> b = readFileBytes(f);
+    h.addFile(b.data(), b.size());
   }
-  std::string h = hex128(XXH3_128bits_digest(st));
-  XXH3_freeState(st);
-  return h;
+  return h.digest();
 }
 
 }  // namespace aobake

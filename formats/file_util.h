@@ -24,8 +24,23 @@ std::string percentDecode(const std::string& s);
 // the working folder; a path that cannot be resolved is not inside.
 bool isInsideFolder(const std::filesystem::path& dir, const std::filesystem::path& p);
 
-// 128-bit XXH3 of the concatenated files' bytes, as 32 hex digits.
+// 128-bit XXH3 of the concatenated files' bytes (each preceded by its size), as 32 hex digits.
 std::string hashFiles(const std::vector<std::filesystem::path>& files);
 std::string hashBytes(const void* data, size_t size);
+
+// hashFiles, fed with the files' bytes as a reader reads them: a loader hashes the very bytes it decoded
+// (no second read, and no window in which the file can change between the two).
+class FilesHasher {
+ public:
+  FilesHasher();
+  ~FilesHasher();
+  FilesHasher(const FilesHasher&) = delete;
+  FilesHasher& operator=(const FilesHasher&) = delete;
+  void addFile(const void* data, size_t size);  // one file's bytes, in the order of the file list
+  std::string digest() const;                    // hashFiles of the files added so far
+
+ private:
+  void* state_;
+};
 
 }  // namespace aobake

@@ -63,8 +63,8 @@ constexpr int kMaxJsonDepth = 64;
 class Reader {
  public:
   Reader(const std::vector<uint8_t>& bytes, const std::string& name, const fs::path& baseDir,
-         const GltfLoadOptions& opt, GltfLoadResult& out)
-      : bytes_(bytes), name_(name), baseDir_(baseDir), opt_(opt), out_(out) {}
+         const GltfLoadOptions& opt, GltfLoadResult& out, FilesHasher& hasher)
+      : bytes_(bytes), name_(name), baseDir_(baseDir), opt_(opt), out_(out), hasher_(hasher) {}
 
   void run();
 
@@ -104,6 +104,7 @@ class Reader {
   fs::path baseDir_;
   GltfLoadOptions opt_;
   GltfLoadResult& out_;
+  FilesHasher& hasher_;
   tinygltf::Model model_;
   bool missingUv_ = false;
   size_t nodeVisits_ = 0;
@@ -801,6 +802,7 @@ void Reader::run() {
   ctx.baseDir = baseDir_.empty() ? fs::path(".") : baseDir_;
   ctx.allowExternal = opt_.allowExternal;
   ctx.files = &out_.files;
+  ctx.hasher = &hasher_;
   if (bytes_.empty()) fail(name_ + ": the file is empty");
   const bool glb = isGlb(bytes_.data(), bytes_.size());
   // The JSON text: a GLB's container is checked before tinygltf sees it (glb_container.h: tinygltf reads
@@ -899,7 +901,9 @@ void Reader::run() {
 GltfLoadResult loadGltfFromMemory(const std::vector<uint8_t>& bytes, const std::string& name, const fs::path& baseDir,
                                   const GltfLoadOptions& options) {
   GltfLoadResult out;
-  Reader(bytes, name, baseDir, options, out).run();
+  FilesHasher hasher;
+  Reader(bytes, name, baseDir, options, out, hasher).run();
+  out.filesHash = hasher.digest();
   return out;
 }
 
@@ -913,7 +917,10 @@ GltfLoadResult loadGltf(const fs::path& file, const GltfLoadOptions& options) {
   }
   GltfLoadResult out;
   out.files.push_back(file);
-  Reader(bytes, name, file.parent_path(), options, out).run();
+  FilesHasher hasher;
+  hasher.addFile(bytes.data(), bytes.size());
+  Reader(bytes, name, file.parent_path(), options, out, hasher).run();
+  out.filesHash = hasher.digest();
   return out;
 }
 

@@ -47,6 +47,7 @@ struct GltfLoadResult {
   size_t computedNormals = 0;       // primitives whose normals were computed
   size_t nodeInstances = 0;         // mesh instances placed (nodes x GPU instances)
   std::vector<std::filesystem::path> files;  // the glTF file and every external buffer it read
+  std::string filesHash;  // hashFiles(files) of the bytes this load read and decoded (no second read)
   // The external image files the asset refers to that exist (not read: the bake needs geometry only;
   // a level glTF copies them), for dependency files.
   std::vector<std::filesystem::path> images;

@@ -17,10 +17,13 @@ namespace aobake {
 // shell expansion of paths (tinygltf's defaults expand `~` and `$VAR` with wordexp), no writes, and
 // no reads outside baseDir unless allowExternal (a build machine bakes files it did not author); every
 // file read is appended to `files` when given, a refused path is kept in `refused`.
+class FilesHasher;
+
 struct TinygltfFiles {
   std::filesystem::path baseDir;
   bool allowExternal = false;
   std::vector<std::filesystem::path>* files = nullptr;
+  FilesHasher* hasher = nullptr;  // gets the bytes of every file read (with files, in its order)
   std::string refused;
 };
 // The callbacks over ctx (which must outlive the load).

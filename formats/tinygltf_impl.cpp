@@ -37,6 +37,7 @@ bool fsRead(std::vector<unsigned char>* out, std::string* err, const std::string
     return false;
   }
   if (ctx->files) ctx->files->push_back(p);
+  if (ctx->hasher) ctx->hasher->addFile(out->data(), out->size());
   return true;
 }
 

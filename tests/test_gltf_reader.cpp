@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "bake/runtime/errors.h"
+#include "formats/file_util.h"
 #include "formats/gltf_reader.h"
 #include "formats/gltf_writer.h"
 #include "gltf_fixtures.h"
@@ -275,7 +276,24 @@ TEST(GltfReader, ExternalBuffersOutsideTheFolderAreRefused) {
   EXPECT_NE(e.find("--allow-external"), std::string::npos) << e;
   GltfLoadOptions o;
   o.allowExternal = true;
-  EXPECT_EQ(loadGltf(d / "sub" / "block.gltf", o).mesh.triangles.size(), 2u);
+  const GltfLoadResult r = loadGltf(d / "sub" / "block.gltf", o);
+  EXPECT_EQ(r.mesh.triangles.size(), 2u);
+  // The load hashes the bytes it read, the .gltf and its buffer, as hashFiles does reading them again.
+  ASSERT_EQ(r.files.size(), 2u);
+  EXPECT_EQ(r.filesHash, hashFiles(r.files));
+  EXPECT_NE(r.filesHash, hashFiles({r.files[0]}));
+}
+
+TEST(GltfReader, TheLoadHashesTheBytesItRead) {
+  const fs::path d = scratchDir("gltf-hash");
+  BlockMesh m;
+  addQuad(m, {0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1, 1});
+  writeGlb(d / "q.glb", m);
+  const GltfLoadResult r = loadGltf(d / "q.glb");
+  ASSERT_EQ(r.files.size(), 1u);
+  EXPECT_EQ(r.filesHash, hashFiles(r.files));
+  const std::vector<uint8_t> bytes = readFileBytes(d / "q.glb");
+  EXPECT_EQ(loadGltfFromMemory(bytes, "q.glb", d, {}).filesHash, hashFiles({}));  // no files read
 }
 
 namespace {

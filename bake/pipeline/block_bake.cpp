@@ -233,7 +233,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
     lo.ignoreExtensions = o.ignoreExtensions;
   }
   GltfLoadResult loaded = loadGltf(input, lo);
-  const std::string sourceHash = hashFiles(loaded.files);
+  const std::string sourceHash = loaded.filesHash;  // hashFiles(loaded.files), of the bytes loaded
   const json params = bakeParameters(o);
   lap("load");
   const fs::path jsonPath = outDir / fs::u8path(name + ".bake.json");
@@ -274,7 +274,7 @@ BlockBakeResult bakeBlockFile(const fs::path& input, const fs::path& outDir, con
     lap("unwrap");
   }
   const BlockMesh& mesh = loaded.mesh;
-  const std::string inputHash = o.unwrap ? hashFiles(loaded.files) : sourceHash;
+  const std::string inputHash = o.unwrap ? loaded.filesHash : sourceHash;
   checkMemory(estimateBakeBytes(mesh.triangles.size(), mesh.positions.size(), o), pathString(input) + ": the bake at " +
                                                                                std::to_string(o.resolution) + "x" +
                                                                                std::to_string(o.resolution));
