@@ -1,4 +1,4 @@
-add_executable(aobake main.cpp terminal.cpp cmd_bake.cpp cmd_inspect.cpp cmd_tclip.cpp cmd_assemble.cpp cmd_reference.cpp cmd_compare.cpp cmd_unwrap.cpp cmd_preview.cpp thread_pinning.cpp exr_deflate.cpp)
+add_executable(aobake main.cpp terminal.cpp cmd_bake.cpp cmd_inspect.cpp cmd_tclip.cpp cmd_assemble.cpp cmd_reference.cpp cmd_compare.cpp cmd_unwrap.cpp cmd_preview.cpp thread_pinning.cpp)
 include(GNUInstallDirs)
 
 # The command line allocates with jemalloc on transparent huge pages (its configuration is compiled in,
@@ -19,15 +19,20 @@ if(AOBAKE_JEMALLOC AND NOT AOBAKE_SANITIZE AND NOT AOBAKE_FUZZ)
 endif()
 
 # OpenEXR's zlib calls (compress2, uncompress) answered by libdeflate (cli/exr_deflate.h): the maps are
-# written in less time. Optional: without Debian's libdeflate-dev the command line keeps zlib.
+# written in less time. Optional: without Debian's libdeflate-dev the command line keeps zlib. An object
+# library, so that its definitions land in every executable that links it (the command line, and
+# tests/test_exr_deflate), with what they need.
 option(AOBAKE_LIBDEFLATE "The command line deflates EXR blocks with libdeflate (Debian's libdeflate-dev)" ON)
 set(AOBAKE_WITH_LIBDEFLATE OFF PARENT_SCOPE)
+add_library(aobake_exr_deflate OBJECT exr_deflate.cpp)
+target_include_directories(aobake_exr_deflate PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(aobake PRIVATE aobake_exr_deflate)
 if(AOBAKE_LIBDEFLATE)
-  pkg_check_modules(LIBDEFLATE IMPORTED_TARGET GLOBAL libdeflate)
+  pkg_check_modules(LIBDEFLATE IMPORTED_TARGET libdeflate)
   if(LIBDEFLATE_FOUND)
     find_package(ZLIB REQUIRED)
-    target_link_libraries(aobake PRIVATE PkgConfig::LIBDEFLATE ZLIB::ZLIB)
-    target_compile_definitions(aobake PRIVATE AOBAKE_WITH_LIBDEFLATE)
+    target_link_libraries(aobake_exr_deflate PUBLIC PkgConfig::LIBDEFLATE ZLIB::ZLIB)
+    target_compile_definitions(aobake_exr_deflate PUBLIC AOBAKE_WITH_LIBDEFLATE)
     set(AOBAKE_WITH_LIBDEFLATE ON PARENT_SCOPE)
   else()
     message(STATUS "libdeflate not found (libdeflate-dev): EXR blocks are deflated by zlib")

@@ -4,7 +4,7 @@
 // OpenEXR's calls reach them, and every other library keeps zlib's streaming API (libpng's deflate and
 // inflate). OpenEXR 3.2 and later use libdeflate themselves. The files are the same ZIP-compressed
 // EXR files (any reader inflates them), written in less time: the heightfield's write phase at 256 x 256
-// takes 14.7 against 20.9 ms (median of 9), and the maps' sizes stay within 1.5 % of zlib's at the
+// takes 14.6 against 20.9 ms (median of 11), and the maps' sizes stay within 1.5 % of zlib's at the
 // same level (OpenEXR's default, 4).
 //
 // Only the command line does this: a library must not replace its host's zlib (the runtime library an

@@ -13,12 +13,13 @@
 
 namespace aobake {
 
+class FilesHasher;  // formats/file_util.h
+
 // File-system callbacks for tinygltf (one set for every reader of glTF files): plain reads, with no
 // shell expansion of paths (tinygltf's defaults expand `~` and `$VAR` with wordexp), no writes, and
 // no reads outside baseDir unless allowExternal (a build machine bakes files it did not author); every
-// file read is appended to `files` when given, a refused path is kept in `refused`.
-class FilesHasher;
-
+// file read is appended to `files` (and its bytes given to `hasher`) when given, a refused path is kept
+// in `refused`.
 struct TinygltfFiles {
   std::filesystem::path baseDir;
   bool allowExternal = false;

@@ -39,11 +39,8 @@ aobake_test(test_runtime)
 aobake_test(test_farm)
 aobake_test(test_thread_pinning ${PROJECT_SOURCE_DIR}/cli/thread_pinning.cpp)
 # The command line's zlib functions, linked in as into the command line (cli/exr_deflate.h).
-aobake_test(test_exr_deflate ${PROJECT_SOURCE_DIR}/cli/exr_deflate.cpp)
-if(AOBAKE_WITH_LIBDEFLATE)
-  find_package(ZLIB REQUIRED)
-  target_link_libraries(test_exr_deflate PRIVATE PkgConfig::LIBDEFLATE ZLIB::ZLIB)
-endif()
+aobake_test(test_exr_deflate)
+target_link_libraries(test_exr_deflate PRIVATE aobake_exr_deflate)
 
 # Benchmarks: print figures, not run by ctest.
 if(AOBAKE_BENCHMARKS)
