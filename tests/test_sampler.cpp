@@ -76,6 +76,43 @@ TEST(Sampler, EveryPointIsUniformOverTheSeeds) {
   }
 }
 
+// The cosine map (sampler.h): a uniform point of the square lands on a uniform point of the unit disk
+// lifted to the hemisphere, so independent points (one per texel seed) fill 8 sectors x 4 equal-area
+// rings alike (chi-square, 31 degrees of freedom: mean 31, standard deviation 7.9, the bound 9 of those
+// above) and z has the cosine-weighted mean 2/3 and variance 1/18 (4 standard errors); and the map is
+// continuous, so square strata stay compact on the disk: neighbours 1/256 apart in the square (2/256 on
+// its [-1, 1] form) land within sqrt(1 + (pi/4)^2) * 2/256 = 0.00995 of each other (a step along the
+// major axis moves the radius by it and the angle by pi/4 of it), plus float roundings; a sine and
+// cosine swapped in one octant breaks this at the octant's edge by up to pi/4.
+TEST(Sampler, CosineMapIsUniformOnTheDiskAndContinuous) {
+  const int n = 1 << 16;
+  std::vector<double> cells(32, 0.0);
+  double sumZ = 0;
+  for (int t = 0; t < n; ++t) {
+    const glm::vec3 d = cosineHemisphere(sobol2D(5, aoTexelSeed(size_t(t), 3)));
+    const double r2 = double(d.x) * d.x + double(d.y) * d.y, phi = std::atan2(double(d.y), double(d.x)) + M_PI;
+    const int ring = std::min(3, int(r2 * 4.0)), sector = std::min(7, int(phi / (2.0 * M_PI) * 8.0));
+    cells[size_t(ring * 8 + sector)] += 1;
+    sumZ += d.z;
+  }
+  double chi2 = 0;
+  for (double c : cells) chi2 += (c - n / 32.0) * (c - n / 32.0) / (n / 32.0);
+  EXPECT_LT(chi2, 31 + 9 * 7.9);
+  EXPECT_NEAR(sumZ / n, 2.0 / 3.0, 4 * std::sqrt(1.0 / 18.0 / n));
+  double worst = 0;
+  for (int i = 0; i < 256; ++i)
+    for (int j = 0; j < 256; ++j) {
+      const glm::vec3 p = cosineHemisphere({i / 256.0f, j / 256.0f});
+      for (const glm::vec2 q : {glm::vec2((i + 1) / 256.0f, j / 256.0f), glm::vec2(i / 256.0f, (j + 1) / 256.0f)}) {
+        if (q.x >= 1.0f || q.y >= 1.0f) continue;
+        const glm::vec3 e = cosineHemisphere(q);
+        worst = std::max(worst, double(glm::length(glm::vec2(e) - glm::vec2(p))));
+      }
+    }
+  std::printf("largest disk step between square neighbours %.4f\n", worst);
+  EXPECT_LT(worst, 0.00995 + 1e-5);
+}
+
 // Map-bake directions are not renormalized (ao_bake.h): over shading normals up to 80 degrees from the
 // geometric one, reflected directions included, their length stays within a few float roundings of 1.
 TEST(Sampler, AoDirectionsAreUnitWithoutRenormalizing) {
